@@ -1,0 +1,84 @@
+cmake_minimum_required(VERSION 3.25)
+project(pagoda VERSION 0.1.0 LANGUAGES C)
+
+option(PAGODA_MPI "Build with MPI (ranks take work items dynamically)" ON)
+option(PAGODA_OPENMP "Build with OpenMP (threads inside a rank)" ON)
+option(PAGODA_NATIVE "Tune for the build machine (-march=native)" ON)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+endif()
+set(CMAKE_C_FLAGS_RELEASE "-O3")
+add_compile_options(-Wall -Wextra -Werror)
+# M_PI, open_memstream, clock_gettime: POSIX 2008 on top of strict C11
+add_compile_definitions(_DEFAULT_SOURCE _POSIX_C_SOURCE=200809L)
+if(PAGODA_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
+find_package(MPI REQUIRED COMPONENTS C)
+set(HDF5_PREFER_PARALLEL ON)
+find_package(HDF5 REQUIRED COMPONENTS C)
+if(NOT HDF5_IS_PARALLEL)
+  message(FATAL_ERROR "pagoda needs parallel HDF5 (Debian: libhdf5-openmpi-dev)")
+endif()
+find_package(GSL REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBCONFIG REQUIRED IMPORTED_TARGET libconfig)
+find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
+if(PAGODA_OPENMP)
+  find_package(OpenMP REQUIRED COMPONENTS C)
+endif()
+
+execute_process(COMMAND git rev-parse --short=12 HEAD
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE PAGODA_GIT_COMMIT
+  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT PAGODA_GIT_COMMIT)
+  set(PAGODA_GIT_COMMIT unknown)
+endif()
+
+add_library(pagoda_core STATIC
+  src/core/error.c
+  src/core/rng.c
+  src/core/srk.c
+  src/core/srk_tables.c
+  src/core/stats.c
+  src/excite/envelope.c
+  src/excite/excitation.c
+  src/modal/cantilever.c
+  src/models/params.c
+  src/models/model.c
+  src/models/eb_outrigger.c
+  src/job/job.c
+  src/job/settings.c
+  src/job/sweep.c
+  src/run/system.c
+  src/run/plan.c
+  src/run/block.c
+  src/run/scheduler.c
+  src/run/progress.c
+  src/io/h5out.c
+  src/io/h5info.c)
+target_include_directories(pagoda_core PUBLIC src ${HDF5_INCLUDE_DIRS} ${RANDOM123_INCLUDE_DIR})
+target_compile_definitions(pagoda_core PUBLIC
+  PAGODA_VERSION="${PROJECT_VERSION}" PAGODA_GIT_COMMIT="${PAGODA_GIT_COMMIT}"
+  ${HDF5_DEFINITIONS})
+target_link_libraries(pagoda_core PUBLIC MPI::MPI_C ${HDF5_C_LIBRARIES} GSL::gsl
+  PkgConfig::LIBCONFIG m)
+if(PAGODA_OPENMP)
+  target_link_libraries(pagoda_core PUBLIC OpenMP::OpenMP_C)
+endif()
+# The normal transform is the hot spot of a stochastic step; letting GCC use
+# glibc's vector log/sin/cos (libmvec) needs -ffast-math, which is confined to
+# this one file so that the NaN checks elsewhere keep their meaning.
+set_source_files_properties(src/core/rng.c PROPERTIES COMPILE_OPTIONS "-ffast-math;-fopenmp-simd")
+
+add_executable(pagoda src/pagoda.c)
+target_link_libraries(pagoda PRIVATE pagoda_core)
+
+enable_testing()
+add_subdirectory(tests)
+add_subdirectory(bench)

@@ -1,0 +1,129 @@
+"""Command line: position-sweep, compare and summary of one result file.
+
+Problems with the input (missing file or dataset, unknown schema, unknown
+observable) end with exit status 1 and a one-line message: they are user
+errors, and a traceback would only hide the one line that matters.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from typing import Optional, Sequence
+
+from .load import PagodaFileError, load
+from .points import availability, default_observable, single_outrigger_points
+
+_PROG = "pagoda_analysis"
+
+
+class CommandError(Exception):
+    """A problem with the command's own arguments (not with the result file),
+    reported like PagodaFileError: one line, exit 1."""
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """Parse the arguments, run one command, return the exit status."""
+    args = _parser().parse_args(argv)
+    try:
+        return args.run(args)
+    except (PagodaFileError, CommandError) as exc:
+        print(f"{_PROG}: error: {exc}", file=sys.stderr)
+        return 1
+    except OSError as exc:
+        print(f"{_PROG}: error: {exc.filename or ''}: {exc.strerror or exc}", file=sys.stderr)
+        return 1
+
+
+def _parser() -> argparse.ArgumentParser:
+    """The three sub-commands and their options."""
+    parser = argparse.ArgumentParser(prog=_PROG, description=__doc__.splitlines()[0])
+    commands = parser.add_subparsers(dest="command", required=True)
+
+    sweep = commands.add_parser(
+        "position-sweep", help="mean peak vs single-outrigger position, one panel per mode")
+    _add_common(sweep, with_output=True)
+    sweep.set_defaults(run=_run_position_sweep)
+
+    compare = commands.add_parser(
+        "compare", help="mean peak and rms(t) of each outrigger configuration per mode")
+    _add_common(compare, with_output=True)
+    compare.set_defaults(run=_run_compare)
+
+    summary = commands.add_parser("summary", help="text table of every point")
+    _add_common(summary, with_output=False)
+    summary.set_defaults(run=_run_summary)
+    return parser
+
+
+def _add_common(parser: argparse.ArgumentParser, with_output: bool) -> None:
+    """Options shared by the commands."""
+    parser.add_argument("results", help="pagoda HDF5 result file")
+    parser.add_argument("--obs", default=None,
+                        help="observable under /results (default: theta, else q1)")
+    if with_output:
+        parser.add_argument("-o", "--output", required=True,
+                            help="figure file to write; format from the extension")
+
+
+def _loaded(args: argparse.Namespace):
+    """The result file and the observable to show, both checked, after the
+    output directory, so a typo there fails before any work is done."""
+    output = getattr(args, "output", None)
+    if output is not None:
+        directory = os.path.dirname(os.path.abspath(output))
+        if not os.path.isdir(directory):
+            raise CommandError(f"{output}: directory {directory} does not exist")
+    res = load(args.results)
+    obs = args.obs or default_observable(res)
+    res.observable(obs)
+    return res, obs
+
+
+def _run_position_sweep(args: argparse.Namespace) -> int:
+    """Draw the position sweep and report what was left out."""
+    from .figures import position_sweep_figure, save_figure  # matplotlib only when drawing
+
+    res, obs = _loaded(args)
+    fig = position_sweep_figure(res, obs)
+    save_figure(fig, args.output)
+    points = single_outrigger_points(res)
+    notes = [availability(res, obs, points).message()]
+    if points.size < res.n_points:
+        notes.append(f"{res.n_points - points.size} points with more than one outrigger "
+                     "not shown (see compare)")
+    _report(args.output, len(fig.axes), notes)
+    return 0
+
+
+def _run_compare(args: argparse.Namespace) -> int:
+    """Draw the configuration comparison and report what was left out."""
+    from .figures import compare_figure, save_figure  # matplotlib only when drawing
+
+    res, obs = _loaded(args)
+    fig = compare_figure(res, obs)
+    save_figure(fig, args.output)
+    _report(args.output, len(fig.axes), [availability(res, obs).message()])
+    return 0
+
+
+def _run_summary(args: argparse.Namespace) -> int:
+    """Print the table."""
+    from .summary import summary_text
+
+    res, obs = _loaded(args)
+    print(summary_text(res, obs))
+    return 0
+
+
+def _report(output: str, n_panels: int, notes: Sequence[str]) -> None:
+    """One line on stdout for the figure, one on stderr per caveat."""
+    print(f"wrote {output} ({n_panels} panels)")
+    for note in notes:
+        if note:
+            print(f"{_PROG}: warning: {note}", file=sys.stderr)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,67 @@
+/* Table-driven explicit (stochastic) Runge-Kutta stepping for SDEs with additive noise,
+ *     dx = f(t, x) dt + G dW,   <dW_j dW_k> = Q_j delta_jk dt,
+ * over a batch of lanes laid out structure-of-arrays: x[i*stride + l].
+ *
+ * Stage i evaluates K_i = h f(t + c_i h, x + sum_j a_ij K_j) + G sqrt(q_i Q h) z_i, with
+ * z_i independent standard normals, and x <- x + sum_i b_i K_i (Kasdin 1995). Methods
+ * differ only in their tables (srk_tables.c), as SUNDIALS' Butcher tables do. */
+#ifndef PG_SRK_H
+#define PG_SRK_H
+
+#include "core/error.h"
+
+#define PG_SRK_MAX_STAGES 4
+#define PG_SDE_MAX_NOISE_ENTRIES 8
+
+typedef struct pg_srk_table {
+    const char *name;
+    const char *description;
+    int stages;
+    int stochastic;   /* 0: a deterministic method; running it with noise is an input error */
+    double a[PG_SRK_MAX_STAGES][PG_SRK_MAX_STAGES];
+    double b[PG_SRK_MAX_STAGES];
+    double q[PG_SRK_MAX_STAGES]; /* noise variance multipliers */
+} pg_srk_table;
+
+/* c_i = sum_j a_ij, derived rather than tabulated so the two cannot disagree. */
+double pg_srk_node(const pg_srk_table *tab, int stage);
+
+const pg_srk_table *pg_srk_table_find(const char *name);
+/* NULL-terminated list of the built-in tables, for messages and docs. */
+const pg_srk_table *const *pg_srk_tables(void);
+
+/* f for all lanes: dx[i*stride + l] = f_i(t, x[.. + l]). */
+typedef void (*pg_drift_fn)(const void *ctx, double t, const double *x, double *dx,
+                            int lanes, int stride);
+
+typedef struct pg_sde {
+    int n_state;
+    int n_noise;
+    pg_drift_fn drift;
+    const void *ctx;
+    /* Additive noise as a sparse constant gain: entry e adds
+     * gain[e] * sqrt(q_i h) * z_i[noise[e]] to state row[e]; gain[e] includes sqrt(Q). */
+    int n_entries;
+    int row[PG_SDE_MAX_NOISE_ENTRIES];
+    int noise[PG_SDE_MAX_NOISE_ENTRIES];
+    double gain[PG_SDE_MAX_NOISE_ENTRIES];
+} pg_sde;
+
+typedef struct pg_srk_work {
+    int n_state, stride;
+    double *k;   /* [stages][n_state][stride] */
+    double *xs;  /* [n_state][stride] */
+} pg_srk_work;
+
+int pg_srk_work_init(pg_srk_work *w, int n_state, int stride, pg_error *err);
+void pg_srk_work_free(pg_srk_work *w);
+
+/* Normals needed per lane per step: stages * n_noise for a stochastic table, else 0. */
+int pg_srk_normals_per_step(const pg_srk_table *tab, const pg_sde *sde);
+
+/* One step of size h from t. z[(stage*n_noise + j)*stride + l] are standard normals
+ * (ignored, may be NULL, when the table or the SDE has no noise). */
+void pg_srk_step(const pg_srk_table *tab, const pg_sde *sde, double t, double h, double *x,
+                 const double *z, pg_srk_work *w, int lanes);
+
+#endif

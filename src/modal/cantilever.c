@@ -1,0 +1,109 @@
+#include <math.h>
+
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_integration.h>
+#include <gsl/gsl_roots.h>
+
+#include "modal/cantilever.h"
+
+static double frequency_equation(double l, void *unused)
+{
+    (void)unused;
+    return cos(l) * cosh(l) + 1.0;
+}
+
+int pg_cantilever_lambda(int n, double *lambda, pg_error *err)
+{
+    /* the n-th root lies within (n - 1/2) pi +- 0.6 (it tends to (n - 1/2) pi) */
+    double lo = (n - 0.5) * M_PI - 0.6, hi = (n - 0.5) * M_PI + 0.6;
+    if (n == 1)
+        lo = 1.0;
+    gsl_function f = {.function = frequency_equation, .params = NULL};
+    gsl_root_fsolver *s = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
+    if (!s)
+        return PG_FAIL(err, PG_ERUNTIME, "cannot allocate a GSL root solver");
+    int status = gsl_root_fsolver_set(s, &f, lo, hi);
+    for (int iter = 0; status == GSL_SUCCESS && iter < 200; ++iter) {
+        status = gsl_root_fsolver_iterate(s);
+        if (status != GSL_SUCCESS)
+            break;
+        status = gsl_root_test_interval(gsl_root_fsolver_x_lower(s), gsl_root_fsolver_x_upper(s),
+                                        0.0, 1e-15);
+        if (status == GSL_SUCCESS)
+            break;
+        status = GSL_SUCCESS;
+    }
+    *lambda = gsl_root_fsolver_root(s);
+    gsl_root_fsolver_free(s);
+    if (status != GSL_SUCCESS)
+        return PG_FAIL(err, PG_ERUNTIME, "root of cos(l)cosh(l) = -1 for mode %d: %s", n,
+                       gsl_strerror(status));
+    return PG_OK;
+}
+
+double pg_cantilever_shape(double l, int deriv, double xi)
+{
+    const double s = (sin(l) + sinh(l)) / (cos(l) + cosh(l));
+    const double y = l * xi;
+    switch (deriv) {
+    case 0:
+        return -s * (cos(y) - cosh(y)) + (sin(y) - sinh(y));
+    case 1:
+        return l * (s * (sin(y) + sinh(y)) + (cos(y) - cosh(y)));
+    default:
+        return l * l * (s * (cos(y) + cosh(y)) - (sin(y) + sinh(y)));
+    }
+}
+
+typedef struct product_integrand {
+    double l1, l2;
+    int d1, d2;
+    int second_is_one; /* integrate X_1^(d1) alone */
+} product_integrand;
+
+static double product(double xi, void *p)
+{
+    const product_integrand *q = p;
+    const double f = pg_cantilever_shape(q->l1, q->d1, xi);
+    return q->second_is_one ? f : f * pg_cantilever_shape(q->l2, q->d2, xi);
+}
+
+static int integrate(gsl_integration_workspace *ws, product_integrand *q, double *value,
+                     pg_error *err)
+{
+    gsl_function f = {.function = product, .params = q};
+    double abserr;
+    int status = gsl_integration_qag(&f, 0.0, 1.0, 0.0, 1e-13, 1000, GSL_INTEG_GAUSS61, ws, value,
+                                     &abserr);
+    if (status != GSL_SUCCESS)
+        return PG_FAIL(err, PG_ERUNTIME, "mode-shape quadrature failed: %s", gsl_strerror(status));
+    return PG_OK;
+}
+
+int pg_cantilever_integrals(int M, const double *lambda, double *mass, double *part, double *A,
+                            double *B, pg_error *err)
+{
+    gsl_integration_workspace *ws = gsl_integration_workspace_alloc(1000);
+    if (!ws)
+        return PG_FAIL(err, PG_ERUNTIME, "cannot allocate a GSL integration workspace");
+    /* GSL would abort on failure by default; report through err instead */
+    gsl_error_handler_t *old = gsl_set_error_handler_off();
+    int rc = PG_OK;
+    for (int n = 0; n < M && rc == PG_OK; ++n) {
+        product_integrand q = {lambda[n], lambda[n], 0, 0, 0};
+        rc = integrate(ws, &q, &mass[n], err);
+        q.second_is_one = 1;
+        if (rc == PG_OK)
+            rc = integrate(ws, &q, &part[n], err);
+        for (int k = 0; k < M && rc == PG_OK; ++k) {
+            product_integrand qa = {lambda[n], lambda[k], 1, 1, 0};
+            rc = integrate(ws, &qa, &A[n * M + k], err);
+            product_integrand qb = {lambda[n], lambda[k], 0, 2, 0};
+            if (rc == PG_OK)
+                rc = integrate(ws, &qb, &B[n * M + k], err);
+        }
+    }
+    gsl_set_error_handler(old);
+    gsl_integration_workspace_free(ws);
+    return rc;
+}

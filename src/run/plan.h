@@ -1,0 +1,33 @@
+/* What a run needs per design point, prepared once before any integration: the model's
+ * coefficients, the excitation restated in the model's time, the step, the work items. */
+#ifndef PG_PLAN_H
+#define PG_PLAN_H
+
+#include "core/srk.h"
+#include "job/job.h"
+
+typedef struct pg_plan_point {
+    pg_model model;
+    pg_excitation ex;   /* in the model's time and acceleration unit */
+    double h;           /* step in the model's time */
+} pg_plan_point;
+
+typedef struct pg_plan {
+    const pg_job *job;
+    const pg_srk_table *table;
+    int n_points;
+    pg_plan_point *pt;
+    int n_blocks;       /* blocks per point */
+    long n_items;       /* n_points * n_blocks, item i = (point i / n_blocks, block i % n_blocks) */
+    int n_obs;          /* the same for every point of a job */
+    int max_state;
+    int stride;         /* lanes rounded up for the random-number quantum */
+} pg_plan;
+
+int pg_plan_build(pg_plan *plan, const pg_job *job, pg_error *err);
+void pg_plan_free(pg_plan *plan);
+
+/* Realizations in block b. */
+int pg_plan_block_lanes(const pg_plan *plan, int b);
+
+#endif

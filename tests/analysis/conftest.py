@@ -1,0 +1,203 @@
+"""Fixtures for the analysis tests: synthetic pagoda result files written with
+h5py exactly as docs/hdf5-schema.md (schema version 1) describes them, and a
+helper that runs the command line in a separate interpreter.
+
+The files are built from a short list of design points whose mean peaks are
+chosen by each test, so a test can place the minimum (or a trap such as a zero
+left in an unfinished point) where it wants.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Sequence
+
+import h5py
+import numpy as np
+import pytest
+
+ANALYSIS_DIR = Path(__file__).resolve().parents[2] / "analysis"
+if str(ANALYSIS_DIR) not in sys.path:
+    sys.path.insert(0, str(ANALYSIS_DIR))
+
+#: The interpreter that has h5py/numpy/matplotlib (the brief's contract).
+PYTHON = "/usr/bin/python3"
+
+DT = 0.01
+OUTPUT_EVERY = 10
+N_STEPS = 50
+N_TIMES = N_STEPS // OUTPUT_EVERY + 1
+
+_SINGLE_MODE_UNITS = {"theta": "1", "theta_dot": "1", "tip": "m"}
+
+
+@dataclass(frozen=True)
+class Point:
+    """One design point of a synthetic file.
+
+    `mean_peak` is the value of the first observable (theta or q1); the other
+    observables are fixed multiples of it so they are distinguishable.
+    An incomplete point is written with zeros, like a writer that has not
+    reached it yet, so that plotting it as data would show up as a zero bar.
+    """
+
+    positions: tuple
+    mode: int = 1
+    mean_peak: float = 1.0
+    se: float = 0.01
+    complete: bool = True
+    diverged: int = 0
+
+
+def sweep(positions: Sequence[float], modes: Sequence[int], peak) -> list:
+    """Single-outrigger points of a position × mode sweep, position varying
+    slowest like a job file listing `position` before `mode`; peak(x, mode)
+    gives the mean peak."""
+    return [Point(positions=(x,), mode=m, mean_peak=peak(x, m)) for x in positions for m in modes]
+
+
+def write_results(path: Path, points: Sequence[Point], *, form: str = "single_mode",
+                  n_modes: int = 2, realizations: int = 8, schema_version=1,
+                  per_realization: bool = True, samples: int = 0) -> Path:
+    """Write a schema-1 pagoda file with the given points and return its path."""
+    n_points = len(points)
+    n_max = max(len(p.positions) for p in points)
+    with h5py.File(path, "w") as h5:
+        _write_root_attrs(h5, form, realizations, schema_version)
+        _write_design(h5, points, n_max)
+        time = np.arange(N_TIMES) * OUTPUT_EVERY * DT
+        h5["/time"] = time
+        h5["/time"].attrs["units"] = "s"
+        _write_coefficients(h5, n_points, form, n_modes)
+        for k, (name, units) in enumerate(_observables(form, n_modes).items()):
+            scale = 1.0 + k
+            _write_observable(h5, name, units, points, time, scale, realizations,
+                              per_realization)
+            if samples:
+                h5[f"/samples/{name}"] = np.zeros((n_points, samples, N_TIMES))
+        n_valid = [0 if not p.complete else realizations - p.diverged for p in points]
+        h5["/results/n_valid"] = np.array(n_valid, dtype=np.int64)
+        h5["/results/diverged"] = np.array([p.diverged if p.complete else 0 for p in points],
+                                           dtype=np.int64)
+    return path
+
+
+def _observables(form: str, n_modes: int) -> dict:
+    """Observable names and units of each model form, as in the schema."""
+    if form == "single_mode":
+        return dict(_SINGLE_MODE_UNITS)
+    names = {f"q{n}": "1" for n in range(1, n_modes + 1)}
+    names.update(tip="m", tip_dot="m")
+    return names
+
+
+def _write_root_attrs(h5: h5py.File, form: str, realizations: int, schema_version) -> None:
+    """Root attributes; one string is written as fixed-length bytes on purpose,
+    since h5py returns those as bytes and the loader must decode them."""
+    attrs = h5.attrs
+    attrs["schema_version"] = schema_version
+    attrs["pagoda_version"] = "0.1.0"
+    attrs["git_commit"] = np.bytes_(b"unknown")
+    attrs["created_utc"] = "2026-12-13T15:07:05Z"
+    attrs["job_text"] = 'job = { name = "test"; };'
+    attrs["job_file"] = "jobs/test.cfg"
+    attrs["seed"] = np.int64(42)
+    attrs["model"] = "eb_outrigger"
+    attrs["form"] = form
+    attrs["integrator"] = "kasdin_srk4"
+    attrs["realizations"] = np.int32(realizations)
+    attrs["time_unit"] = "s"
+    attrs["ranks"] = np.int32(1)
+    attrs["threads"] = np.int32(2)
+
+
+def _write_design(h5: h5py.File, points: Sequence[Point], n_max: int) -> None:
+    """/design: NaN-padded positions, N, mode, complete."""
+    position = np.full((len(points), n_max), np.nan)
+    for i, point in enumerate(points):
+        position[i, :len(point.positions)] = point.positions
+    h5["/design/position"] = position
+    h5["/design/n_outriggers"] = np.array([len(p.positions) for p in points], dtype=np.int32)
+    h5["/design/mode"] = np.array([p.mode for p in points], dtype=np.int32)
+    h5["/design/complete"] = np.array([p.complete for p in points], dtype=np.uint8)
+
+
+def _write_coefficients(h5: h5py.File, n_points: int, form: str, n_modes: int) -> None:
+    """/coefficients with the shapes of each form (values are placeholders)."""
+    if form == "single_mode":
+        for name in ("lambda", "omega", "gamma", "H", "beta", "V", "tip_factor"):
+            h5[f"/coefficients/{name}"] = np.linspace(1.0, 2.0, n_points)
+        return
+    for name in ("lambda", "omega", "mass", "participation", "tip_factor"):
+        h5[f"/coefficients/{name}"] = np.ones((n_points, n_modes))
+    for name in ("damping", "A", "B"):
+        h5[f"/coefficients/{name}"] = np.zeros((n_points, n_modes, n_modes))
+    for name in ("gamma", "kappa"):
+        h5[f"/coefficients/{name}"] = np.full(n_points, 0.009)
+
+
+def _write_observable(h5: h5py.File, name: str, units: str, points: Sequence[Point],
+                      time: np.ndarray, scale: float, realizations: int,
+                      per_realization: bool) -> None:
+    """/results/<obs>: the statistics follow the point's mean peak; rms(t) is a
+    rising curve reaching 0.7 × mean peak, so every point has its own line."""
+    done = np.array([p.complete for p in points])
+    mean_peak = np.where(done, [p.mean_peak * scale for p in points], 0.0)
+    se = np.where(done, [p.se * scale for p in points], 0.0)
+    rms = 0.7 * mean_peak[:, None] * (1.0 - np.exp(-time[None, :] / time[-1] * 3.0))
+    group = h5.create_group(f"/results/{name}")
+    group.attrs["units"] = units
+    group.attrs["description"] = f"synthetic {name}"
+    group["mean_peak"] = mean_peak
+    group["mean_peak_se"] = se
+    group["peak_rms"] = rms.max(axis=1)
+    group["t_peak_rms"] = time[rms.argmax(axis=1)]
+    group["mean_time_rms"] = 0.5 * mean_peak
+    group["rms"] = rms
+    group["mean"] = np.zeros_like(rms)
+    if per_realization:
+        spread = np.linspace(0.9, 1.1, realizations)
+        group["peak"] = mean_peak[:, None] * spread[None, :]
+        group["time_rms"] = 0.5 * mean_peak[:, None] * spread[None, :]
+
+
+def run_cli(*args: str) -> subprocess.CompletedProcess:
+    """Run `python3 -m pagoda_analysis ARGS` as a user would, in a fresh process."""
+    env = dict(os.environ, PYTHONPATH=str(ANALYSIS_DIR), MPLBACKEND="Agg")
+    return subprocess.run([PYTHON, "-m", "pagoda_analysis", *args], env=env,
+                          capture_output=True, text=True, timeout=60)
+
+
+@pytest.fixture
+def make_results(tmp_path):
+    """Factory: make_results(points, name="results.h5", **write_results options)."""
+    def make(points: Sequence[Point], name: str = "results.h5", **options) -> Path:
+        return write_results(tmp_path / name, points, **options)
+    return make
+
+
+@pytest.fixture
+def sweep_file(make_results):
+    """A 3-mode position sweep with a known best position per mode, one
+    incomplete point (zeros: the lowest raw value of mode 1) and one point whose
+    realizations all diverged (NaN statistics, mode 2), plus one two-outrigger
+    point that a position sweep must ignore."""
+    best = {1: 0.6, 2: 0.3, 3: 0.9}
+    points = sweep([0.1, 0.3, 0.6, 0.9], [1, 2, 3],
+                   lambda x, m: 1.0 + m + 10.0 * (x - best[m]) ** 2)
+    points = [_trap(p) for p in points]
+    points.append(Point(positions=(0.3, 0.6), mode=1, mean_peak=0.001))
+    return make_results(points)
+
+
+def _trap(point: Point) -> Point:
+    """Turn two chosen points of sweep_file into missing ones."""
+    if point.positions == (0.9,) and point.mode == 1:
+        return Point(point.positions, point.mode, mean_peak=0.0, complete=False)
+    if point.positions == (0.1,) and point.mode == 2:
+        return Point(point.positions, point.mode, mean_peak=np.nan, se=np.nan, diverged=8)
+    return point

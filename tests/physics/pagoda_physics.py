@@ -1,0 +1,287 @@
+"""Shared helpers for the physics tests of pagoda.
+
+Everything here is an *independent* computation of what the engine should produce:
+job-file writing, running the binary, and the exact (SciPy) models:
+
+* clamped-free Euler-Bernoulli mode shapes and the coefficients of Eq. 3.9 as
+  implemented (gamma, H, beta, V, omega_n, tip_factor);
+* the linear 4-state system (theta, theta', x_f, v_f) driven by the Kanai-Tajimi
+  filter, in dimensionless time tau or in SI time t, with its stationary covariance
+  (algebraic Lyapunov equation) and its non-stationary covariance under the
+  Shinozuka-Sato envelope (differential Lyapunov equation).
+
+Nothing in this module reads files outside the repository.
+"""
+
+import math
+import os
+import subprocess
+from pathlib import Path
+
+import numpy as np
+from scipy import integrate, linalg, optimize
+
+REPO = Path(__file__).resolve().parents[2]
+DEFAULT_BIN = REPO / "build" / "pagoda"
+
+# Beam data of thesis Table 3.1 (E as the engine reads it, 12 MPa) plus the damper data the
+# engine uses by default.  The tests always write them explicitly into the job.
+BEAM = dict(L=20.78, m=760.0, E=12.0e6, I=0.667, S=2.9, C_d=5000.0, r=2.0, gamma=0.009)
+
+
+# --------------------------------------------------------------------------------------
+# binary / job files / running
+# --------------------------------------------------------------------------------------
+
+def pagoda_bin():
+    return Path(os.environ.get("PAGODA_BIN", str(DEFAULT_BIN)))
+
+
+def binary_missing_reason():
+    b = pagoda_bin()
+    if not b.exists():
+        return f"pagoda binary not found at {b} (set PAGODA_BIN or build into build/pagoda)"
+    if not os.access(b, os.X_OK):
+        return f"pagoda binary at {b} is not executable"
+    return None
+
+
+def _fmt_scalar(v):
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    if isinstance(v, (float, np.floating)):
+        v = float(v)
+        if not math.isfinite(v):
+            raise ValueError("non-finite value in job")
+        s = repr(v)  # shortest round-tripping representation
+        if "." not in s and "e" not in s and "E" not in s:
+            s += ".0"
+        return s
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    raise TypeError(f"cannot write {type(v)} to a job file")
+
+
+def _fmt_value(v, indent):
+    if isinstance(v, dict):
+        pad = "  " * (indent + 1)
+        inner = "".join(f"{pad}{k} = {_fmt_value(x, indent + 1)};\n" for k, x in v.items())
+        return "{\n" + inner + "  " * indent + "}"
+    if isinstance(v, (list, tuple, np.ndarray)):
+        v = list(v)
+        if v and isinstance(v[0], (list, tuple, np.ndarray)):
+            # libconfig list of arrays: ( [..], [..] )
+            return "( " + ", ".join(_fmt_value(x, indent) for x in v) + " )"
+        return "[ " + ", ".join(_fmt_scalar(x) for x in v) + " ]"
+    return _fmt_scalar(v)
+
+
+def job_text(job):
+    """Serialise a nested dict {group: {key: value}} in libconfig syntax."""
+    out = []
+    for group, settings in job.items():
+        out.append(f"{group} = {_fmt_value(settings, 0)};\n")
+    return "".join(out)
+
+
+def base_job(name, *, seed=20240611, realizations=1, dt=0.05, duration=1.0,
+             integrator="kasdin_srk4", output_every=1, beam=None, mode=1,
+             positions=(0.9,), override=None, initial=None,
+             excitation=None, sweep=None, output=None, block=None):
+    b = dict(BEAM)
+    if beam:
+        b.update(beam)
+    model = dict(form="single_mode", modes=5)
+    sweep = dict(sweep) if sweep else {}
+    if "mode" not in sweep and mode is not None:
+        model["mode"] = mode
+    if "position" not in sweep and "positions" not in sweep and positions is not None:
+        model["positions"] = [float(x) for x in positions]
+    model.update(L=b["L"], m=b["m"], E=b["E"], I=b["I"], S=b["S"], gamma=b["gamma"],
+                 C_d=b["C_d"], r=b["r"])
+    if initial is not None:
+        model["initial"] = [float(x) for x in initial]
+    if override:
+        model["override"] = {k: float(v) for k, v in override.items()}
+    jobg = dict(name=name, model="eb_outrigger", seed=seed, realizations=realizations,
+                dt=float(dt), duration=float(duration), output_every=output_every,
+                integrator=integrator)
+    if block is not None:
+        jobg["block"] = block
+    if excitation is None:
+        excitation = dict(type="none")
+    out = dict(per_realization=False, samples=0)
+    if output:
+        out.update(output)
+    job = dict(job=jobg, model=model, excitation=excitation)
+    job["sweep"] = sweep
+    job["output"] = out
+    return job
+
+
+def run_job(tmp_path, job, name="job", timeout=600):
+    """Write JOB.cfg into tmp_path, run `pagoda run JOB.cfg -o OUT.h5 --quiet`, return OUT.h5."""
+    reason = binary_missing_reason()
+    if reason:
+        import pytest
+        pytest.skip(reason)
+    tmp_path = Path(tmp_path)
+    cfg = tmp_path / f"{name}.cfg"
+    out = tmp_path / f"{name}.h5"
+    cfg.write_text(job_text(job))
+    env = dict(os.environ)
+    env["OMP_NUM_THREADS"] = "2"
+    proc = subprocess.run([str(pagoda_bin()), "run", str(cfg), "-o", str(out), "--quiet"],
+                          env=env, capture_output=True, text=True, timeout=timeout)
+    if proc.returncode != 0:
+        raise AssertionError(
+            f"pagoda run failed (exit {proc.returncode})\n--- job ---\n{cfg.read_text()}"
+            f"--- stdout ---\n{proc.stdout}\n--- stderr ---\n{proc.stderr}")
+    assert out.exists(), f"pagoda exited 0 but {out} does not exist"
+    return out
+
+
+# --------------------------------------------------------------------------------------
+# clamped-free beam modes and the coefficients of Eq. 3.9 (as implemented)
+# --------------------------------------------------------------------------------------
+
+def beam_lambda(n):
+    """n-th root of cos(l) cosh(l) = -1, via brentq on cos(l) + 1/cosh(l) (same roots)."""
+    g = lambda l: math.cos(l) + 1.0 / math.cosh(l)
+    c = (n - 0.5) * math.pi
+    return optimize.brentq(g, c - 0.5, c + 0.5, xtol=1e-15, rtol=4 * np.finfo(float).eps,
+                           maxiter=200)
+
+
+class Mode:
+    """X(xi) = -s [cos(l xi) - cosh(l xi)] + [sin(l xi) - sinh(l xi)],
+    s = (sin l + sinh l)/(cos l + cosh l), evaluated without the cosh/sinh cancellation:
+    s cosh y - sinh y = (s-1) cosh y + exp(-y), with
+    s - 1 = (sin l - cos l - exp(-l)) / (cos l + cosh l)."""
+
+    def __init__(self, n):
+        self.n = n
+        l = self.lam = beam_lambda(n)
+        den = math.cos(l) + math.cosh(l)
+        self.s = (math.sin(l) + math.sinh(l)) / den
+        self.sm1 = (math.sin(l) - math.cos(l) - math.exp(-l)) / den
+
+    def X(self, xi):
+        y = self.lam * xi
+        return self.sm1 * math.cosh(y) + math.exp(-y) + math.sin(y) - self.s * math.cos(y)
+
+    def dX(self, xi):
+        y = self.lam * xi
+        return self.lam * (self.s * math.sin(y) + math.cos(y) + self.sm1 * math.sinh(y) - math.exp(-y))
+
+    def d2X(self, xi):
+        y = self.lam * xi
+        return self.lam ** 2 * (self.s * math.cos(y) - math.sin(y) + self.sm1 * math.cosh(y) + math.exp(-y))
+
+
+def _quad01(f):
+    val, err = integrate.quad(f, 0.0, 1.0, epsabs=0.0, epsrel=1e-13, limit=400)
+    return val
+
+
+def mode_integrals(n):
+    md = Mode(n)
+    M = _quad01(lambda x: md.X(x) ** 2)
+    A = _quad01(lambda x: md.dX(x) ** 2)
+    B = _quad01(lambda x: md.X(x) * md.d2X(x))
+    P = _quad01(md.X)
+    return md, dict(M=M, A=A, B=B, P=P)
+
+
+def coefficients(n, positions, beam=None):
+    """Coefficients of the implemented Eq. 3.9 for mode n and outriggers at `positions`."""
+    b = dict(BEAM)
+    if beam:
+        b.update(beam)
+    md, I_ = mode_integrals(n)
+    lam = md.lam
+    L, m, E, I, S, Cd, r = b["L"], b["m"], b["E"], b["I"], b["S"], b["C_d"], b["r"]
+    sumdx2 = sum(md.dX(x) ** 2 for x in positions)
+    H = 2.0 * Cd * r ** 2 * sumdx2 / (L * I_["M"] * lam ** 2 * math.sqrt(m * E * I))
+    beta = S * L ** 2 * I_["A"] * I_["B"] / (2.0 * I * lam ** 4 * I_["M"])
+    V = I_["P"] / I_["M"]
+    omega = lam ** 2 * math.sqrt(E * I / (m * L ** 4))
+    return dict(lambda_=lam, omega=omega, gamma=b["gamma"], H=H, beta=beta, V=V,
+                tip_factor=L * md.X(1.0), **I_)
+
+
+# --------------------------------------------------------------------------------------
+# linear 4-state model, state z = (theta, theta_dot, x_f, v_f)
+# --------------------------------------------------------------------------------------
+
+def drift_matrix(c, V, e, wg, zg, wn=1.0, Lfac=1.0):
+    """dz/dt = F z + G n.  Dimensionless (wn = 1, Lfac = 1):
+         theta'' = -c theta' - theta - V e (2 zg wg v_f + wg^2 x_f)
+       SI (time t, wn = omega_n, Lfac = L):
+         theta.. = -c wn theta. - wn^2 theta - (V/L) e (2 zg wg v_f + wg^2 x_f)
+       filter: x_f' = v_f, v_f' = -2 zg wg v_f - wg^2 x_f - n."""
+    k = V * e / Lfac
+    return np.array([
+        [0.0, 1.0, 0.0, 0.0],
+        [-wn ** 2, -c * wn, -k * wg ** 2, -k * 2.0 * zg * wg],
+        [0.0, 0.0, 0.0, 1.0],
+        [0.0, 0.0, -wg ** 2, -2.0 * zg * wg],
+    ])
+
+
+def noise_matrix(S0):
+    """G Q G^T with G = (0, 0, 0, -1)^T and <n(t) n(t')> = 2 pi S0 delta(t - t')."""
+    W = np.zeros((4, 4))
+    W[3, 3] = 2.0 * math.pi * S0
+    return W
+
+
+def stationary_covariance(c, V, S0, wg, zg, wn=1.0, Lfac=1.0):
+    F = drift_matrix(c, V, 1.0, wg, zg, wn, Lfac)
+    P = linalg.solve_continuous_lyapunov(F, -noise_matrix(S0))
+    # residual check of the Lyapunov solve itself
+    res = F @ P + P @ F.T + noise_matrix(S0)
+    assert np.max(np.abs(res)) < 1e-10 * max(1.0, np.max(np.abs(noise_matrix(S0))))
+    return P
+
+
+def envelope_e0(b1, b2):
+    tp = math.log(b2 / b1) / (b2 - b1)
+    return 1.0 / (math.exp(-b1 * tp) - math.exp(-b2 * tp)), tp
+
+
+def envelope(t, b1, b2):
+    e0, _ = envelope_e0(b1, b2)
+    return e0 * (np.exp(-b1 * np.asarray(t)) - np.exp(-b2 * np.asarray(t)))
+
+
+def covariance_history(times, c, V, S0, wg, zg, b1=None, b2=None, wn=1.0, Lfac=1.0):
+    """Solve dP/dt = F(t) P + P F(t)^T + G Q G^T, P(0) = 0, at `times` (rtol 1e-10)."""
+    W = noise_matrix(S0)
+    if b1 is None:
+        efun = lambda t: 1.0
+    else:
+        efun = lambda t: float(envelope(t, b1, b2))
+
+    def rhs(t, p):
+        P = p.reshape(4, 4)
+        F = drift_matrix(c, V, efun(t), wg, zg, wn, Lfac)
+        return (F @ P + P @ F.T + W).ravel()
+
+    times = np.asarray(times, dtype=float)
+    sol = integrate.solve_ivp(rhs, (0.0, float(times[-1])), np.zeros(16), method="DOP853",
+                              t_eval=times, rtol=1e-10, atol=1e-16 * max(1.0, 2 * math.pi * S0),
+                              dense_output=True)
+    assert sol.success, sol.message
+    return sol.y.T.reshape(-1, 4, 4), sol
+
+
+def ms_z(est_rms, exact_var, R):
+    """z-score of an ensemble mean square.  For R i.i.d. zero-mean Gaussian y with variance
+    s2, E[y^4] = 3 s2^2, so Var(y^2) = 2 s2^2 and the mean of y^2 over R realizations has
+    standard error sqrt(2) s2 / sqrt(R)."""
+    est = np.asarray(est_rms, dtype=float) ** 2
+    se = math.sqrt(2.0) * np.asarray(exact_var, dtype=float) / math.sqrt(R)
+    return (est - exact_var) / se, se
