@@ -73,7 +73,7 @@ static int integrate(gsl_integration_workspace *ws, product_integrand *q, double
 {
     gsl_function f = {.function = product, .params = q};
     double abserr;
-    int status = gsl_integration_qag(&f, 0.0, 1.0, 0.0, 1e-13, 1000, GSL_INTEG_GAUSS61, ws, value,
+    int status = gsl_integration_qag(&f, 0.0, 1.0, 1e-11, 1e-11, 1000, GSL_INTEG_GAUSS61, ws, value,
                                      &abserr);
     if (status != GSL_SUCCESS)
         return PG_FAIL(err, PG_ERUNTIME, "mode-shape quadrature failed: %s", gsl_strerror(status));

@@ -1,0 +1,98 @@
+/* Random streams: bit-identity with Random123's Philox4x32-10, independence of a
+ * realization's normals from its block, and the normals' moments (in standard errors). */
+#include <stdlib.h>
+#include <string.h>
+
+#include <Random123/philox.h>
+
+#include "check.h"
+#include "core/rng.h"
+
+static void philox_matches_random123(void)
+{
+    uint32_t state = 12345u;
+    for (int trial = 0; trial < 10000; ++trial) {
+        uint32_t key[2], ctr[4], mine[4];
+        for (int i = 0; i < 2; ++i)
+            key[i] = state = state * 1664525u + 1013904223u;
+        for (int i = 0; i < 4; ++i)
+            ctr[i] = state = state * 1664525u + 1013904223u;
+        pg_rng_philox_block(key, ctr, mine);
+        philox4x32_key_t k = {{key[0], key[1]}};
+        philox4x32_ctr_t c = {{ctr[0], ctr[1], ctr[2], ctr[3]}};
+        philox4x32_ctr_t ref = philox4x32(c, k);
+        CHECK(memcmp(mine, ref.v, sizeof mine) == 0, "trial %d differs from Random123", trial);
+    }
+}
+
+/* A realization's normals are the same whichever block and lane computes them. */
+static void normals_depend_on_realization_only(void)
+{
+    pg_rng rng;
+    pg_rng_init(&rng, 987654321012345ull, 0);
+    enum { LANES = 64, COUNT = 4, STRIDE = 64 };
+    double a[COUNT * STRIDE], b[COUNT * 16];
+    pg_rng_normals(&rng, 77u, 1000u, LANES, COUNT, STRIDE, a);
+    for (int l = 0; l < LANES; ++l) {
+        pg_rng_normals(&rng, 77u, 1000u + (uint32_t)l, 1, COUNT, 16, b);
+        for (int k = 0; k < COUNT; ++k)
+            CHECK(a[k * STRIDE + l] == b[k * 16], "lane %d normal %d", l, k);
+    }
+    /* an odd count gives the same first normals */
+    double c[3 * STRIDE];
+    pg_rng_normals(&rng, 77u, 1000u, LANES, 3, STRIDE, c);
+    CHECK(memcmp(a, c, sizeof c) == 0, "odd count changed the stream");
+    /* another step, point tag or seed gives other numbers */
+    pg_rng other = rng;
+    other.point_tag = 5;
+    pg_rng_normals(&other, 77u, 1000u, LANES, COUNT, STRIDE, c);
+    CHECK(a[0] != c[0] && a[1] != c[1], "point tag ignored");
+    pg_rng_normals(&rng, 78u, 1000u, LANES, 1, STRIDE, c);
+    CHECK(a[0] != c[0], "step ignored");
+}
+
+static void normal_moments(void)
+{
+    pg_rng rng;
+    pg_rng_init(&rng, 42u, 0);
+    enum { LANES = 1024, COUNT = 4 };
+    double *z = malloc(sizeof(double) * LANES * COUNT);
+    CHECK(z != NULL, "malloc");
+    if (!z)
+        return;
+    double s1 = 0, s2 = 0, s3 = 0, s4 = 0, cross = 0, tail = 0;
+    long n = 0;
+    for (uint32_t step = 0; step < 500; ++step) {
+        pg_rng_normals(&rng, step, 0, LANES, COUNT, LANES, z);
+        for (int i = 0; i < LANES * COUNT; ++i) {
+            double x = z[i];
+            s1 += x; s2 += x * x; s3 += x * x * x; s4 += x * x * x * x;
+            tail += fabs(x) > 3.0;
+            ++n;
+        }
+        for (int l = 0; l < LANES; ++l)
+            cross += z[l] * z[LANES + l]; /* the pair of one Box-Muller draw */
+    }
+    const double N = (double)n, Np = 500.0 * LANES;
+    /* standard errors of the sample moments of N(0,1): sqrt(Var(x^k)/N) */
+    double z_mean = (s1 / N) / sqrt(1.0 / N);
+    double z_var = (s2 / N - 1.0) / sqrt(2.0 / N);
+    double z_skew = (s3 / N) / sqrt(15.0 / N);
+    double z_kurt = (s4 / N - 3.0) / sqrt(96.0 / N);
+    double z_cross = (cross / Np) / sqrt(1.0 / Np);
+    const double p3 = 0.0026997960632601866;
+    double z_tail = (tail / N - p3) / sqrt(p3 * (1 - p3) / N);
+    printf("normal moments over %.0f draws: z(mean) %.2f z(var) %.2f z(skew) %.2f z(kurt) %.2f "
+           "z(pair corr) %.2f z(P|x|>3) %.2f\n", N, z_mean, z_var, z_skew, z_kurt, z_cross, z_tail);
+    CHECK(fabs(z_mean) < 4 && fabs(z_var) < 4 && fabs(z_skew) < 4 && fabs(z_kurt) < 4 &&
+          fabs(z_cross) < 4 && fabs(z_tail) < 4, "a moment is more than 4 standard errors off");
+    free(z);
+}
+
+int main(void)
+{
+    philox_matches_random123();
+    normals_depend_on_realization_only();
+    normal_moments();
+    return check_report("test_rng");
+}
