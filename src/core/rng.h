@@ -18,6 +18,8 @@ void pg_rng_init(pg_rng *rng, uint64_t seed, uint32_t point_tag);
 /* Lanes are processed in groups of this many; buffers passed to pg_rng_normals must
  * hold a multiple of it, so every lane goes through the same (vector) code path. */
 #define PG_RNG_LANE_QUANTUM 16
+/* The most lanes one call serves (job.block is at most 4096). */
+#define PG_RNG_MAX_LANES (4096 + PG_RNG_LANE_QUANTUM)
 
 /* out[k*stride + l] = normal number k (0 <= k < count) of realization r0 + l at `step`,
  * for l < lanes rounded up to PG_RNG_LANE_QUANTUM (stride >= that rounded value). */
