@@ -1,0 +1,4 @@
+# Benchmarks (not tests): run bench/run_bench.py; results in BENCHMARKS.md.
+add_executable(bench_baseline_scalar baseline_scalar.c)
+target_include_directories(bench_baseline_scalar PRIVATE ${RANDOM123_INCLUDE_DIR})
+target_link_libraries(bench_baseline_scalar PRIVATE m)
