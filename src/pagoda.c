@@ -4,7 +4,8 @@
  *   pagoda check JOB.cfg [--set ...]
  *   pagoda info OUT.h5
  *
- * Exit codes: 0 success, 1 bad input, 2 runtime failure, 3 interrupted. */
+ * Exit codes: 0 success, 1 bad input, 2 runtime failure (3, interrupted with a resumable
+ * checkpoint, is reserved for checkpoint/resume). */
 #include <errno.h>
 #include <libgen.h>
 #include <stdio.h>

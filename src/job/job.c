@@ -36,7 +36,7 @@ static int group_or_fail(const pg_cfg *c, const char *path, int required, config
 static int load_job_section(const pg_cfg *c, pg_job *job, pg_error *err)
 {
     config_setting_t *g;
-    long seed = 0, out_every = 1, block = 64;
+    long seed = 0, out_every = 1, block = 256;
     static const char *const integrators[] = {"kasdin_srk4", "euler_maruyama", "rk4", NULL};
     static const char *const models[] = {"eb_outrigger", NULL};
     snprintf(job->integrator, sizeof job->integrator, "kasdin_srk4");

@@ -114,6 +114,7 @@ static int eb_setup(const pg_params *prm, const pg_point *pt, pg_model *m, pg_er
      * divided by m L^2 omega_ref^2, with q = L theta */
     const double kappa = b.S * b.L * b.L / (2.0 * b.I * pow(lam[0], 4));
 
+    m->scratch_rows = 1; /* coupled drift: the quadratic form per lane */
     m->time_scale = omega[0];
     m->accel_unit = b.L * omega[0] * omega[0];
     const pg_param *init = pg_params_find(prm, "initial");

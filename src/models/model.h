@@ -41,7 +41,7 @@ typedef struct pg_model_type {
     const char *name;
     int (*setup)(const pg_params *prm, const pg_point *pt, pg_model *m, pg_error *err);
     /* dx = f(t, x) for the structural states; acc[l] is the ground acceleration in the
-     * model's units; scratch holds at least 2*stride doubles. */
+     * model's units; scratch holds m->scratch_rows * stride doubles. */
     void (*drift)(const pg_model *m, double t, const double *x, const double *acc, double *dx,
                   double *scratch, int lanes, int stride);
     void (*observe)(const pg_model *m, const double *x, double *obs, int lanes, int stride);
@@ -58,6 +58,7 @@ struct pg_model {
     double time_scale;
     double accel_unit;
     double max_rate;             /* fastest natural rate in tau units, for step guards */
+    int scratch_rows;            /* per-lane work space drift needs, in rows of stride */
     int n_coef;
     pg_coefficient coef[PG_MODEL_MAX_COEF];
     double data[128];             /* model-specific coefficients used by drift/observe */

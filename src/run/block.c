@@ -14,13 +14,14 @@ int pg_block_work_init(pg_block_work *w, const pg_plan *plan, pg_error *err)
     w->n_obs = plan->n_obs;
     w->n_normals = PG_SRK_MAX_STAGES * 2; /* at most 4 stages x the excitation's noises */
     const size_t s = (size_t)w->stride;
+    const size_t scratch_rows = plan->max_scratch_rows > 0 ? (size_t)plan->max_scratch_rows : 1;
     int ok = (w->x = pg_calloc(s * w->max_state, sizeof(double), err)) &&
              (w->z = pg_calloc(s * w->n_normals, sizeof(double), err)) &&
              (w->obs = pg_calloc(s * w->n_obs, sizeof(double), err)) &&
              (w->peak = pg_calloc(s * w->n_obs, sizeof(double), err)) &&
              (w->sumsq_t = pg_calloc(s * w->n_obs, sizeof(double), err)) &&
              (w->acc = pg_calloc(s, sizeof(double), err)) &&
-             (w->scratch = pg_calloc(2 * s, sizeof(double), err)) &&
+             (w->scratch = pg_calloc(s * scratch_rows, sizeof(double), err)) &&
              (w->valid = pg_calloc(s, 1, err)) &&
              pg_srk_work_init(&w->srk, w->max_state, w->stride, err) == PG_OK;
     if (!ok) {

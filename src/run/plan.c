@@ -50,6 +50,8 @@ int pg_plan_build(pg_plan *plan, const pg_job *job, pg_error *err)
         int ns = pg_system_n_state(&plan->pt[p].model, &plan->pt[p].ex);
         if (ns > plan->max_state)
             plan->max_state = ns;
+        if (plan->pt[p].model.scratch_rows > plan->max_scratch_rows)
+            plan->max_scratch_rows = plan->pt[p].model.scratch_rows;
     }
     plan->n_obs = plan->pt[0].model.n_obs;
     plan->n_blocks = (int)((job->realizations + job->block - 1) / job->block);

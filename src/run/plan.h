@@ -21,6 +21,7 @@ typedef struct pg_plan {
     long n_items;       /* n_points * n_blocks, item i = (point i / n_blocks, block i % n_blocks) */
     int n_obs;          /* the same for every point of a job */
     int max_state;
+    int max_scratch_rows;
     int stride;         /* lanes rounded up for the random-number quantum */
 } pg_plan;
 

@@ -11,7 +11,7 @@ typedef struct pg_system {
     const pg_model *model;
     const pg_excitation *ex;
     double *acc;      /* [stride] ground acceleration of each lane (per-thread buffer) */
-    double *scratch;  /* [2*stride] for the model */
+    double *scratch;  /* [model->scratch_rows * stride] for the model */
 } pg_system;
 
 int pg_system_n_state(const pg_model *m, const pg_excitation *ex);
