@@ -41,17 +41,22 @@ int pg_cantilever_lambda(int n, double *lambda, pg_error *err)
     return PG_OK;
 }
 
+/* Written with s = 1 + d, d = (sin l - cos l - e^-l)/(cos l + cosh l), so that the
+ * hyperbolic parts s cosh y - sinh y = e^-y + d cosh y (and s sinh y - cosh y =
+ * -e^-y + d sinh y) are evaluated without the cancellation of two ~e^y/2 terms,
+ * which would cost ~1e-10 relative accuracy in mode 5. */
 double pg_cantilever_shape(double l, int deriv, double xi)
 {
-    const double s = (sin(l) + sinh(l)) / (cos(l) + cosh(l));
+    const double d = (sin(l) - cos(l) - exp(-l)) / (cos(l) + cosh(l));
+    const double s = 1.0 + d;
     const double y = l * xi;
     switch (deriv) {
     case 0:
-        return -s * (cos(y) - cosh(y)) + (sin(y) - sinh(y));
+        return -s * cos(y) + sin(y) + exp(-y) + d * cosh(y);
     case 1:
-        return l * (s * (sin(y) + sinh(y)) + (cos(y) - cosh(y)));
+        return l * (s * sin(y) + cos(y) - exp(-y) + d * sinh(y));
     default:
-        return l * l * (s * (cos(y) + cosh(y)) - (sin(y) + sinh(y)));
+        return l * l * (s * cos(y) - sin(y) + exp(-y) + d * cosh(y));
     }
 }
 

@@ -285,3 +285,93 @@ def ms_z(est_rms, exact_var, R):
     est = np.asarray(est_rms, dtype=float) ** 2
     se = math.sqrt(2.0) * np.asarray(exact_var, dtype=float) / math.sqrt(R)
     return (est - exact_var) / se, se
+
+
+# --------------------------------------------------------------------------------------
+# coupled (Galerkin, M retained modes) form, time tau = omega_1 t, theta_n = q_n / L
+# --------------------------------------------------------------------------------------
+#
+#   theta_n'' + gamma r_n theta_n' + sum_k h_nk theta_k' / M_n + r_n^2 theta_n
+#       - (kappa / M_n) (theta^T A theta) (B theta)_n = -(P_n / M_n) e(tau) a(tau),
+#   r_n = (lambda_n / lambda_1)^2,
+#   h_nk = 2 C_d r^2 sum_i X_n'(xi_i) X_k'(xi_i) / (L lambda_1^2 sqrt(m E I)),
+#   kappa = S L^2 / (2 I lambda_1^4),
+#   M_n = int X_n^2, P_n = int X_n, A_nk = int X_n' X_k', B_nk = int X_n X_k''.
+
+def _quad01_abs(f, epsabs=1e-12):
+    """quad on [0, 1] with an absolute floor, for integrals that may be (close to) zero
+    (integrands up to ~lambda_5^2 ~ 200 in size; agrees with 30-digit mpmath to ~1e-15)."""
+    val, err = integrate.quad(f, 0.0, 1.0, epsabs=epsabs, epsrel=1e-12, limit=400)
+    return val
+
+
+def coupled_coefficients(M, positions, beam=None):
+    """Independent coefficients of the coupled form with modes 1..M (quad on [0, 1])."""
+    b = dict(BEAM)
+    if beam:
+        b.update(beam)
+    L, m, E, I, S, Cd, r = b["L"], b["m"], b["E"], b["I"], b["S"], b["C_d"], b["r"]
+    mds = [Mode(n) for n in range(1, M + 1)]
+    lam = np.array([md.lam for md in mds])
+    mass = np.array([_quad01(lambda x, md=md: md.X(x) ** 2) for md in mds])
+    part = np.array([_quad01(md.X) for md in mds])
+    A = np.empty((M, M))
+    B = np.empty((M, M))
+    for n, mn in enumerate(mds):
+        for k, mk in enumerate(mds):
+            A[n, k] = _quad01_abs(lambda x: mn.dX(x) * mk.dX(x))
+            B[n, k] = _quad01_abs(lambda x: mn.X(x) * mk.d2X(x))
+    dX = np.array([[md.dX(x) for x in positions] for md in mds])  # [M][N]
+    h = 2.0 * Cd * r ** 2 * (dX @ dX.T) / (L * lam[0] ** 2 * math.sqrt(m * E * I))
+    kappa = S * L ** 2 / (2.0 * I * lam[0] ** 4)
+    omega = lam ** 2 * math.sqrt(E * I / (m * L ** 4))
+    tip = np.array([L * md.X(1.0) for md in mds])
+    return dict(M=M, lambda_=lam, omega=omega, mass=mass, participation=part, A=A, B=B,
+                damping=h, kappa=kappa, gamma=b["gamma"], tip_factor=tip,
+                rate=(lam / lam[0]) ** 2, modes=mds)
+
+
+def coupled_drift_matrix(co, gamma, wg=None, zg=None, e=1.0):
+    """Linear (kappa = 0) coupled system in tau.  State z = (theta_1..M, theta_1..M', x_f, v_f)
+    with the Kanai-Tajimi filter (omitted when wg is None):
+        theta'' = -(gamma diag(r) + diag(1/M_n) h) theta' - diag(r^2) theta
+                  - (P/M) e (wg^2 x_f + 2 zg wg v_f)
+        x_f' = v_f,  v_f' = -2 zg wg v_f - wg^2 x_f - n(tau)."""
+    M = co["M"]
+    rt = co["rate"]
+    C = gamma * np.diag(rt) + co["damping"] / co["mass"][:, None]
+    K = np.diag(rt ** 2)
+    nf = 0 if wg is None else 2
+    F = np.zeros((2 * M + nf, 2 * M + nf))
+    F[:M, M:2 * M] = np.eye(M)
+    F[M:2 * M, :M] = -K
+    F[M:2 * M, M:2 * M] = -C
+    if nf:
+        V = co["participation"] / co["mass"]
+        F[M:2 * M, 2 * M] = -V * e * wg ** 2
+        F[M:2 * M, 2 * M + 1] = -V * e * 2.0 * zg * wg
+        F[2 * M, 2 * M + 1] = 1.0
+        F[2 * M + 1, 2 * M] = -wg ** 2
+        F[2 * M + 1, 2 * M + 1] = -2.0 * zg * wg
+    return F
+
+
+def coupled_stationary_covariance(co, gamma, S0, wg, zg):
+    """Stationary covariance of the (2M+2)-state linear coupled system, noise intensity
+    2 pi S0 on the filter velocity: F P + P F^T + W = 0."""
+    F = coupled_drift_matrix(co, gamma, wg, zg)
+    n = F.shape[0]
+    W = np.zeros((n, n))
+    W[n - 1, n - 1] = 2.0 * math.pi * S0
+    P = linalg.solve_continuous_lyapunov(F, -W)
+    res = F @ P + P @ F.T + W
+    assert np.max(np.abs(res)) < 1e-10 * W[n - 1, n - 1]
+    return P, F
+
+
+def coupled_job(name, *, modes, positions, override=None, **kw):
+    """base_job with model.form = "coupled", model.modes = modes (no model.mode)."""
+    job = base_job(name, mode=None, positions=positions, override=override, **kw)
+    job["model"]["form"] = "coupled"
+    job["model"]["modes"] = int(modes)
+    return job
