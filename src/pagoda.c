@@ -8,6 +8,7 @@
  * checkpoint, is reserved for checkpoint/resume). */
 #include <errno.h>
 #include <libgen.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -22,6 +23,25 @@
 #include "run/scheduler.h"
 
 #define MAX_SETS 256
+
+/* Set by SIGINT/SIGTERM; the one piece of global state, because a signal handler has no
+ * other way to talk to the run. The scheduler polls it between work items. */
+static volatile sig_atomic_t stop_requested = 0;
+
+static void request_stop(int sig)
+{
+    stop_requested = sig;
+}
+
+static void install_stop_handlers(void)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = request_stop;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+}
 
 typedef struct cli {
     const char *command;
@@ -72,6 +92,9 @@ static int parse_cli(int argc, char **argv, cli *c, pg_error *err)
             return PG_FAIL(err, PG_EINPUT, "unexpected argument '%s'", a);
         }
     }
+    if (strcmp(c->command, "run") != 0 && strcmp(c->command, "check") != 0 &&
+        strcmp(c->command, "info") != 0)
+        return PG_FAIL(err, PG_EINPUT, "unknown command '%s' (run, check or info)", c->command);
     if (!c->target)
         return PG_FAIL(err, PG_EINPUT, "%s: missing %s file", c->command,
                        strcmp(c->command, "info") == 0 ? "result" : "job");
@@ -82,10 +105,14 @@ static int parse_cli(int argc, char **argv, cli *c, pg_error *err)
 static int output_path(const cli *c, char *buf, size_t n, pg_error *err)
 {
     if (c->output) {
+        struct stat st;
+        size_t len = strlen(c->output);
+        if (len == 0 || c->output[len - 1] == '/' || (stat(c->output, &st) == 0 && S_ISDIR(st.st_mode)))
+            return PG_FAIL(err, PG_EINPUT, "-o '%s': names a directory; give a file name such as "
+                           "results/sweep.h5", c->output);
         char tmp[1024];
         snprintf(tmp, sizeof tmp, "%s", c->output);
         const char *dir = dirname(tmp);
-        struct stat st;
         if (stat(dir, &st) != 0 || !S_ISDIR(st.st_mode))
             return PG_FAIL(err, PG_EINPUT, "-o %s: directory %s does not exist", c->output, dir);
         snprintf(buf, n, "%s", c->output);
@@ -167,7 +194,7 @@ static int command_run(const cli *c, int rank, int size, pg_error *err)
                 job.name, job.n_points, job.realizations, job.n_steps, work_of(&job), size);
     pg_run_result res;
     if (rc == PG_OK)
-        rc = pg_run_execute(&plan, MPI_COMM_WORLD, c->quiet, &res, err);
+        rc = pg_run_execute(&plan, MPI_COMM_WORLD, c->quiet, &stop_requested, &res, err);
     if (rc == PG_OK) {
         rc = pg_h5_write_run(out, &job, &plan, &res, MPI_COMM_WORLD, err);
         long long diverged = 0, total = 0;
@@ -216,6 +243,7 @@ int main(int argc, char **argv)
             return PG_ERUNTIME;
         }
         MPI_Comm_set_errhandler(MPI_COMM_WORLD, MPI_ERRORS_RETURN);
+        install_stop_handlers();
         MPI_Comm_rank(MPI_COMM_WORLD, &rank);
         MPI_Comm_size(MPI_COMM_WORLD, &size);
         if (provided < MPI_THREAD_SERIALIZED)

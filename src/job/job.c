@@ -53,6 +53,7 @@ static int load_job_section(const pg_cfg *c, pg_job *job, pg_error *err)
         pg_get_long(c, g, "block", 0, 1, 4096, &block, err) ||
         pg_get_bool(c, g, "common_random_numbers", &job->common_random_numbers, err))
         return err->code;
+    pg_setting_where(c, config_setting_get_member(g, "dt"), job->dt_where, sizeof job->dt_where);
     job->seed = (uint64_t)seed;
     job->output_every = (int)out_every;
     job->block = (int)block;

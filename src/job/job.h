@@ -17,6 +17,7 @@ typedef struct pg_job {
     uint64_t seed;
     long realizations;
     double dt, duration;       /* in the job's time unit (s or tau) */
+    char dt_where[320];        /* "file:line: job.dt" or "--set job.dt", for later checks */
     long n_steps;
     int output_every;
     int n_out;                 /* output times, t = 0 included */

@@ -26,9 +26,9 @@ static int setup_point(const pg_job *job, const pg_point *p, pg_plan_point *pp, 
         rate = pp->ex.omega_g;
     if (rate * pp->h > PG_MAX_STEP_RATE)
         return PG_FAIL(err, PG_EINPUT,
-                       "%s: job.dt: the step is %.3g in the model's time at design point %d, times its "
+                       "%s: the step is %.3g in the model's time at design point %d, times its "
                        "fastest rate %.3g gives %.3g > %g; use job.dt <= %.3g",
-                       job->file, pp->h, p->index, rate, rate * pp->h, PG_MAX_STEP_RATE,
+                       job->dt_where, pp->h, p->index, rate, rate * pp->h, PG_MAX_STEP_RATE,
                        job->dt * PG_MAX_STEP_RATE / (rate * pp->h));
     return PG_OK;
 }

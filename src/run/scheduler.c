@@ -40,8 +40,8 @@ static int next_item(MPI_Win win, long *local_counter, long *item, pg_error *err
 }
 
 /* Every rank integrates what it takes; local[item] holds the finished blocks. */
-static int work_loop(const pg_plan *plan, MPI_Comm comm, int quiet, pg_block_stats *local,
-                     int *threads, pg_error *err)
+static int work_loop(const pg_plan *plan, MPI_Comm comm, int quiet, const volatile sig_atomic_t *stop_flag,
+                     pg_block_stats *local, int *threads, pg_error *err)
 {
     int rank, size;
     long counter = 0;
@@ -72,6 +72,9 @@ static int work_loop(const pg_plan *plan, MPI_Comm comm, int quiet, pg_block_sta
             {
                 rc = next_item(win, &counter, &item, &terr);
                 stop = failed;
+                if (rc == PG_OK && stop_flag && *stop_flag)
+                    rc = PG_FAIL(&terr, PG_ERUNTIME, "interrupted by a signal; nothing was written "
+                                 "(checkpoint/resume is not implemented yet)");
                 if (rc == PG_OK && !stop)
                     pg_progress_update(&progress, item < plan->n_items ? item : plan->n_items);
             }
@@ -170,7 +173,8 @@ static int merge_owned(const pg_plan *plan, pg_block_stats *local, pg_run_result
     return PG_OK;
 }
 
-int pg_run_execute(const pg_plan *plan, MPI_Comm comm, int quiet, pg_run_result *res, pg_error *err)
+int pg_run_execute(const pg_plan *plan, MPI_Comm comm, int quiet, const volatile sig_atomic_t *stop,
+                   pg_run_result *res, pg_error *err)
 {
     memset(res, 0, sizeof *res);
     res->n_points = plan->n_points;
@@ -188,7 +192,7 @@ int pg_run_execute(const pg_plan *plan, MPI_Comm comm, int quiet, pg_run_result 
         res->owned[p] = owner_of(p, res->size) == res->rank;
 
     double t0 = MPI_Wtime();
-    int rc = work_loop(plan, comm, quiet, local, &res->threads, err);
+    int rc = work_loop(plan, comm, quiet, stop, local, &res->threads, err);
     /* every rank must agree before the collective exchange */
     int any = rc != PG_OK, all_any = 1;
     if (PG_MPI(MPI_Allreduce(&any, &all_any, 1, MPI_INT, MPI_MAX, comm), err) == PG_OK && all_any &&

@@ -6,6 +6,7 @@
 #define PG_SCHEDULER_H
 
 #include <mpi.h>
+#include <signal.h>
 
 #include "core/stats.h"
 #include "run/plan.h"
@@ -18,7 +19,10 @@ typedef struct pg_run_result {
     double seconds;             /* wall time of the integration */
 } pg_run_result;
 
-int pg_run_execute(const pg_plan *plan, MPI_Comm comm, int quiet, pg_run_result *res, pg_error *err);
+/* stop, when not NULL, is polled between work items: once it is nonzero no further items
+ * are taken and the run fails (a signal handler sets it). */
+int pg_run_execute(const pg_plan *plan, MPI_Comm comm, int quiet, const volatile sig_atomic_t *stop,
+                   pg_run_result *res, pg_error *err);
 void pg_run_result_free(pg_run_result *res);
 
 /* Check an MPI return code (the communicator's handler is set to MPI_ERRORS_RETURN). */

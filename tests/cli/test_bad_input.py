@@ -197,6 +197,10 @@ def file_cases():
     add("realizations-0", t, at(t, "realizations", "job.realizations"))
     t = edit(("  realizations = 100;", "  realizations = -3;"))
     add("realizations-negative", t, at(t, "realizations", "job.realizations"))
+    t = edit(("  realizations = 100;", "  realizations = 3000000000;"))
+    add("realizations-above-int32", t, at(t, "realizations", "job.realizations"))
+    t = edit(("  dt = 0.05;", "  dt = 1.0e-12;"))
+    add("too-many-steps", t, at(t, "duration", "job.duration"), "2^32")
     t = edit(("  duration = 5.0;", "  duration = 0.01;"))
     add("duration-below-dt", t, at(t, "duration", "job.duration"))
     t = edit(("  duration = 5.0;", "  duration = 0;"))
@@ -327,15 +331,10 @@ def file_cases():
     # the accuracy guard of src/run/plan.c: in SI units dt = 0.05 s is far too long for mode 5
     t = edit(("  units = \"dimensionless\";", "  units = \"SI\";"),
              ("  position = [0.3, 0.7];", "  position = [0.3, 0.7];\n  mode = [1, 5];"))
-    add("step-guard-SI-dt", t, at(t, "dt =", "job.dt"), "job.dt <=",
-        marks=[pytest.mark.xfail(strict=True, reason=(
-            "engine bug: the step-guard message of src/run/plan.c names the file and job.dt "
-            "but not the line ('job.cfg: job.dt: ...' instead of 'job.cfg:6: job.dt: ...')"))])
+    add("step-guard-SI-dt", t, at(t, "dt =", "job.dt"), "job.dt <=")
     add("step-guard-SI-dt-names-setting", t, JOB, "job.dt", "job.dt <=")
     t = edit(("  dt = 0.05;", "  dt = 2.0;"), ("  duration = 5.0;", "  duration = 10.0;"))
-    add("step-guard-dimensionless-dt", t, at(t, "dt =", "job.dt"), "job.dt <=",
-        marks=[pytest.mark.xfail(strict=True, reason=(
-            "engine bug: the step-guard message of src/run/plan.c does not give the line of job.dt"))])
+    add("step-guard-dimensionless-dt", t, at(t, "dt =", "job.dt"), "job.dt <=")
     return c
 
 
@@ -354,10 +353,6 @@ def test_bad_job_file(tmp_path, command, text, args, expect):
 # --------------------------------------------------------------------------------------
 # Bad values given with --set, and command-line errors
 # --------------------------------------------------------------------------------------
-STEP_GUARD_SET_BUG = pytest.mark.xfail(strict=True, reason=(
-    "engine bug: the step-guard message of src/run/plan.c always says 'job.cfg: job.dt', "
-    "never '--set job.dt', when dt came from --set"))
-
 SET_CASES = [
     # (id, --set values, expected substrings, marks)
     ("set-no-equals", ["job.dt"], ["--set job.dt"], ()),
@@ -389,8 +384,9 @@ SET_CASES = [
     ("set-position-0", ["sweep.position=[0.0]"], ["--set sweep.position"], ()),
     ("set-position-range", ["sweep.position={ from = -0.1; to = 0.5; step = 0.1; }"],
      ["--set sweep.position"], ()),
-    ("set-positions-1.2", ["sweep.position=[0.5]", "sweep.positions=([1.2])"],
-     ["--set sweep.positions"], ()),
+    ("set-positions-1.2", ["sweep.positions=([0.5, 1.2])"], ["--set sweep.positions[0][1]"], ()),
+    ("set-positions-and-position", ["sweep.positions=([0.5])", "sweep.position=[0.5]"],
+     ["--set sweep.position"], ()),
     ("set-positions-six", ["sweep.positions=([0.1, 0.2, 0.3, 0.4, 0.5, 0.6])"],
      ["--set sweep.positions[0]"], ()),
     ("set-mode-6", ["sweep.mode=[6]"], ["--set sweep.mode"], ()),
@@ -398,7 +394,7 @@ SET_CASES = [
     ("set-n_outriggers", ["model.n_outriggers=3"], ["--set model.n_outriggers"], ()),
     ("set-samples-above-R", ["output.samples=1000"], ["--set output.samples"], ()),
     ("set-step-guard", ['excitation.units="SI"', "sweep.mode=[5]", "job.dt=0.05"],
-     ["--set job.dt", "job.dt <="], (STEP_GUARD_SET_BUG,)),
+     ["--set job.dt", "job.dt <="], ()),
 ]
 
 
@@ -458,6 +454,34 @@ def test_output_into_missing_directory(tmp_path):
     assert_input_error(proc, "-o", str(target))
     assert not (tmp_path / "no").exists()
     assert not (tmp_path / "results").exists()
+
+
+OUTPUT_IS_DIRECTORY = [
+    pytest.param("", id="empty"),
+    pytest.param("od", id="existing-directory"),
+    pytest.param("od/", id="directory-with-slash"),
+]
+
+
+@pytest.mark.parametrize("target", OUTPUT_IS_DIRECTORY)
+def test_output_is_a_directory_leaves_nothing(tmp_path, target):
+    """However it is reported, an -o that names a directory must not leave files behind."""
+    (tmp_path / JOB).write_text(BASE)
+    (tmp_path / "od").mkdir()
+    proc = pagoda(["run", JOB, "-o", target, "--quiet"], cwd=tmp_path)
+    assert proc.returncode != 0, proc.stderr
+    assert len(proc.stderr.splitlines()) == 1, proc.stderr
+    assert proc.stderr.startswith("pagoda: error:"), proc.stderr
+    assert sorted(os.listdir(tmp_path)) == ["job.cfg", "od"]
+    assert os.listdir(tmp_path / "od") == []
+
+
+@pytest.mark.parametrize("target", OUTPUT_IS_DIRECTORY)
+def test_output_is_a_directory_is_bad_input(tmp_path, target):
+    (tmp_path / JOB).write_text(BASE)
+    (tmp_path / "od").mkdir()
+    proc = pagoda(["run", JOB, "-o", target, "--quiet"], cwd=tmp_path)
+    assert_input_error(proc, "-o")
 
 
 def test_output_under_a_regular_file(tmp_path):
