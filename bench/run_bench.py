@@ -2,8 +2,10 @@
 the same machine, so only ratios are meaningful. Prints a Markdown table for
 BENCHMARKS.md.  Usage (from the repository top, after scripts/build):
     /usr/bin/python3 bench/run_bench.py [--repeat 3]
-Every figure is realization-steps per second of wall time of the whole process
-(set-up and HDF5 output included), the median of --repeat runs."""
+Figures are realization-steps per second of the integration (what each program reports
+for its time-stepping loop; pagoda's includes the merge of statistics but not process
+start-up, which is about 0.5 s for a singleton MPI process, nor the HDF5 write), the
+median of --repeat runs; pagoda's wall-clock rate of the whole process is given too."""
 import argparse
 import os
 import platform
@@ -33,15 +35,19 @@ def timed(cmd, env):
 
 
 def engine(job, work, ranks, threads, repeat):
-    rates = []
+    """(integration rate reported by pagoda, wall-clock rate of the whole process)"""
+    rates, walls = [], []
     with tempfile.TemporaryDirectory() as tmp:
         for _ in range(repeat):
-            cmd = [PAGODA, "run"] + job + ["-o", os.path.join(tmp, "b.h5"), "--quiet"]
+            cmd = [PAGODA, "run"] + job + ["-o", os.path.join(tmp, "b.h5")]
             if ranks > 1:
                 cmd = ["mpirun", "-n", str(ranks)] + cmd
-            sec, _ = timed(cmd, dict(ENV, OMP_NUM_THREADS=str(threads)))
-            rates.append(work / sec)
-    return statistics.median(rates)
+            start = time.perf_counter()
+            out = subprocess.run(cmd, cwd=ROOT, env=dict(ENV, OMP_NUM_THREADS=str(threads)),
+                                 capture_output=True, text=True, check=True)
+            walls.append(work / (time.perf_counter() - start))
+            rates.append(float(re.search(r"([0-9.e+]+) realization-steps/s", out.stderr).group(1)))
+    return statistics.median(rates), statistics.median(walls)
 
 
 def baseline(cmd, repeat):
@@ -49,6 +55,18 @@ def baseline(cmd, repeat):
     for _ in range(repeat):
         _, out = timed(cmd, dict(ENV, OMP_NUM_THREADS="1"))
         rates.append(float(re.match(r"([0-9.e+]+) realization-steps/s", out).group(1)))
+    return statistics.median(rates)
+
+
+def baseline_pair(cmd, repeat):
+    """Two independent copies of the scalar baseline at once: what the machine's second
+    core adds to embarrassingly parallel work, the ceiling for any 2-core figure."""
+    rates = []
+    for _ in range(repeat):
+        procs = [subprocess.Popen(cmd, cwd=ROOT, env=dict(ENV, OMP_NUM_THREADS="1"),
+                                  stdout=subprocess.PIPE, text=True) for _ in range(2)]
+        outs = [p.communicate()[0] for p in procs]
+        rates.append(sum(float(re.match(r"([0-9.e+]+) realization-steps/s", o).group(1)) for o in outs))
     return statistics.median(rates)
 
 
@@ -63,6 +81,7 @@ def main():
     nc = 2048 * 6000
     scalar = baseline([SCALAR, "512", "6000"], args.repeat)
     numpy = baseline(["/usr/bin/python3", "bench/baseline_numpy.py", "8192", "600"], args.repeat)
+    pair = baseline_pair([SCALAR, "512", "6000"], args.repeat)
     rows = [
         ("single-mode, 1 core", engine(SINGLE, n, 1, 1, args.repeat)),
         ("single-mode, 2 cores (1 rank x 2 threads)", engine(SINGLE, n, 1, 2, args.repeat)),
@@ -73,12 +92,13 @@ def main():
     ]
     print(f"Machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores; "
           f"median of {args.repeat} runs.\n")
-    print("| run | realization-steps/s | vs scalar C (1 core) | vs NumPy (1 core) |")
-    print("|---|---:|---:|---:|")
-    print(f"| baseline: scalar C, one realization at a time, 1 core | {scalar:.3g} | 1.0 | {scalar / numpy:.1f} |")
-    print(f"| baseline: NumPy vectorised over realizations, 1 core | {numpy:.3g} | {numpy / scalar:.2f} | 1.0 |")
-    for name, rate in rows:
-        print(f"| pagoda {name} | {rate:.3g} | {rate / scalar:.1f} | {rate / numpy:.1f} |")
+    print("| run | realization-steps/s | vs scalar C (1 core) | vs NumPy (1 core) | whole process, wall clock |")
+    print("|---|---:|---:|---:|---:|")
+    print(f"| baseline: scalar C, one realization at a time, 1 core | {scalar:.3g} | 1.0 | {scalar / numpy:.1f} | |")
+    print(f"| baseline: NumPy vectorised over realizations, 1 core | {numpy:.3g} | {numpy / scalar:.2f} | 1.0 | |")
+    print(f"| control: two scalar C processes at once, 2 cores | {pair:.3g} | {pair / scalar:.2f} | {pair / numpy:.1f} | |")
+    for name, (rate, wall) in rows:
+        print(f"| pagoda {name} | {rate:.3g} | {rate / scalar:.1f} | {rate / numpy:.1f} | {wall:.3g} |")
 
 
 if __name__ == "__main__":
