@@ -31,6 +31,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except (PagodaFileError, CommandError) as exc:
         print(f"{_PROG}: error: {exc}", file=sys.stderr)
         return 1
+    except BrokenPipeError:
+        # the reader (e.g. `| head`) has gone: not an error of ours
+        sys.stderr.close()
+        return 0
     except OSError as exc:
         print(f"{_PROG}: error: {exc.filename or ''}: {exc.strerror or exc}", file=sys.stderr)
         return 1

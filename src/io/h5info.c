@@ -22,13 +22,21 @@ static int read_attr_string(hid_t loc, const char *name, char *buf, size_t n)
     if (a < 0)
         return -1;
     hid_t t = H5Aget_type(a);
-    size_t len = H5Tget_size(t);
-    char *tmp = len < 1 << 20 ? calloc(len + 1, 1) : NULL;
-    herr_t r = tmp ? H5Aread(a, t, tmp) : -1;
-    if (r >= 0)
-        snprintf(buf, n, "%s", tmp);
-    free(tmp);
-    H5Tclose(t);
+    herr_t r = -1;
+    if (t >= 0 && H5Tis_variable_str(t) > 0) {
+        char *value = NULL;
+        hid_t mem = H5Tcopy(H5T_C_S1);
+        if (mem >= 0 && H5Tset_size(mem, H5T_VARIABLE) >= 0 && H5Tset_cset(mem, H5Tget_cset(t)) >= 0)
+            r = H5Aread(a, mem, &value);
+        if (r >= 0 && value) {
+            snprintf(buf, n, "%s", value);
+            H5free_memory(value);
+        }
+        if (mem >= 0)
+            H5Tclose(mem);
+    }
+    if (t >= 0)
+        H5Tclose(t);
     H5Aclose(a);
     return r < 0 ? -1 : 0;
 }

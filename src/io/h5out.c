@@ -15,15 +15,17 @@
             return PG_FAIL((err), PG_ERUNTIME, "HDF5: %s failed", (what));           \
     } while (0)
 
+/* Variable-length UTF-8, so that h5py hands back str. Every rank writes the same value. */
 static int attr_string(hid_t loc, const char *name, const char *value, pg_error *err)
 {
     hid_t type = H5Tcopy(H5T_C_S1);
     H5_TRY(type, err, "H5Tcopy");
-    size_t len = strlen(value);
-    H5_TRY(H5Tset_size(type, len ? len : 1), err, "H5Tset_size");
-    hid_t space = H5Screate(H5S_SCALAR);
+    herr_t t = H5Tset_size(type, H5T_VARIABLE);
+    if (t >= 0)
+        t = H5Tset_cset(type, H5T_CSET_UTF8);
+    hid_t space = t < 0 ? -1 : H5Screate(H5S_SCALAR);
     hid_t attr = space < 0 ? -1 : H5Acreate2(loc, name, type, space, H5P_DEFAULT, H5P_DEFAULT);
-    herr_t w = attr < 0 ? -1 : H5Awrite(attr, type, len ? value : " ");
+    herr_t w = attr < 0 ? -1 : H5Awrite(attr, type, &value);
     if (attr >= 0)
         H5Aclose(attr);
     if (space >= 0)
