@@ -42,6 +42,7 @@ endif()
 
 add_library(pagoda_core STATIC
   src/core/error.c
+  src/core/mpi_check.c
   src/core/rng.c
   src/core/srk.c
   src/core/srk_tables.c

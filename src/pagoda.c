@@ -14,6 +14,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include <hdf5.h>
 #include <mpi.h>
 
 #include "io/h5info.h"
@@ -38,6 +39,7 @@ static void install_stop_handlers(void)
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = request_stop;
+    sa.sa_flags = SA_RESETHAND; /* a second signal kills at once */
     sigemptyset(&sa.sa_mask);
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
@@ -242,16 +244,20 @@ int main(int argc, char **argv)
             fprintf(stderr, "pagoda: error: MPI_Init_thread failed\n");
             return PG_ERUNTIME;
         }
-        MPI_Comm_set_errhandler(MPI_COMM_WORLD, MPI_ERRORS_RETURN);
         install_stop_handlers();
-        MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-        MPI_Comm_size(MPI_COMM_WORLD, &size);
-        if (provided < MPI_THREAD_SERIALIZED)
+        if (PG_MPI(MPI_Comm_set_errhandler(MPI_COMM_WORLD, MPI_ERRORS_RETURN), &err) ||
+            PG_MPI(MPI_Comm_rank(MPI_COMM_WORLD, &rank), &err) ||
+            PG_MPI(MPI_Comm_size(MPI_COMM_WORLD, &size), &err))
+            rc = err.code;
+        else if (provided < MPI_THREAD_SERIALIZED)
             rc = PG_FAIL(&err, PG_ERUNTIME, "the MPI library does not provide MPI_THREAD_SERIALIZED");
         else
             rc = command_run(&c, rank, size, &err);
-        if (rc != PG_OK && rank == 0)
+        /* input errors are the same on every rank: rank 0 says it once; a runtime error is
+         * told by the rank where it arose */
+        if (rc != PG_OK && !err.from_peer && (rank == 0 || rc != PG_EINPUT))
             pg_error_print(&err);
+        H5close(); /* before MPI_Finalize, which would otherwise tear HDF5 down itself */
         MPI_Finalize();
         return rc;
     } else if (rc == PG_OK) {

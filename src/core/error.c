@@ -23,6 +23,7 @@ int pg_error_set(pg_error *err, int code, const char *func, const char *src_file
     err->func = func;
     err->src_file = src_file;
     err->src_line = src_line;
+    err->from_peer = 0;
     return code;
 }
 

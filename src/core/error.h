@@ -18,6 +18,7 @@ typedef struct pg_error {
     const char *func; /* where it was raised, for runtime failures */
     const char *src_file;
     int src_line;
+    int from_peer;    /* 1: this rank only learnt that another rank failed */
 } pg_error;
 
 void pg_error_clear(pg_error *err);

@@ -58,6 +58,12 @@ int pg_block_stats_adopt(pg_block_stats *b, double *buf, size_t len, pg_error *e
     return PG_OK;
 }
 
+void pg_block_stats_set_valid(pg_block_stats *b, int n_valid)
+{
+    b->n_valid = n_valid;
+    write_header(b);
+}
+
 void pg_block_stats_free(pg_block_stats *b)
 {
     free(b->buf);

@@ -34,6 +34,8 @@ int pg_block_stats_alloc(pg_block_stats *b, int point, int block, int lanes, int
 /* Re-attach the pointers to a buffer received whole (takes ownership of buf). */
 int pg_block_stats_adopt(pg_block_stats *b, double *buf, size_t len, pg_error *err);
 void pg_block_stats_free(pg_block_stats *b);
+/* Set the number of valid lanes (field and header). */
+void pg_block_stats_set_valid(pg_block_stats *b, int n_valid);
 
 /* A point's merged statistics over R realizations. */
 typedef struct pg_point_stats {

@@ -61,7 +61,13 @@ static void *read_all(hid_t file, const char *name, hid_t memtype, size_t elem, 
         return NULL;
     hid_t sp = H5Dget_space(ds);
     hsize_t d[3] = {1, 1, 1};
-    int r = H5Sget_simple_extent_dims(sp, d, NULL);
+    int r = H5Sget_simple_extent_ndims(sp);
+    if (r < 0 || r > 3) { /* not one of ours: the schema has at most 3 dimensions */
+        H5Sclose(sp);
+        H5Dclose(ds);
+        return NULL;
+    }
+    r = H5Sget_simple_extent_dims(sp, d, NULL);
     size_t n = (size_t)d[0] * (r > 1 ? d[1] : 1) * (r > 2 ? d[2] : 1);
     void *buf = r >= 0 ? calloc(n ? n : 1, elem) : NULL;
     if (buf && H5Dread(ds, memtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0) {
@@ -110,9 +116,15 @@ static void print_best(FILE *out, const info_file *f, const char *obs, const cha
 {
     char path[96];
     snprintf(path, sizeof path, "results/%s/%s", obs, stat);
-    double *v = read_all(f->file, path, H5T_NATIVE_DOUBLE, sizeof(double), NULL, NULL);
-    if (!v)
+    hsize_t dims[3];
+    double *v = read_all(f->file, path, H5T_NATIVE_DOUBLE, sizeof(double), dims, NULL);
+    if (!v || (long)dims[0] != f->P) {
+        if (v)
+            fprintf(out, "  %s has %llu rows, not one per design point: skipped\n", path,
+                    (unsigned long long)dims[0]);
+        free(v);
         return;
+    }
     int modes[8] = {0}, n_modes = 0;
     for (long p = 0; p < f->P; ++p) {
         int seen = 0;
@@ -164,10 +176,16 @@ int pg_h5_info(const char *path, FILE *out, pg_error *err)
     f.position = read_all(f.file, "design/position", H5T_NATIVE_DOUBLE, sizeof(double), dims, &rank);
     f.nmax = rank == 2 ? (int)dims[1] : 1;
     f.P = (long)dims[0];
-    f.n_out = read_all(f.file, "design/n_outriggers", H5T_NATIVE_INT, sizeof(int), NULL, NULL);
-    f.mode = read_all(f.file, "design/mode", H5T_NATIVE_INT, sizeof(int), NULL, NULL);
-    f.complete = read_all(f.file, "design/complete", H5T_NATIVE_UCHAR, 1, NULL, NULL);
-    long long *div = read_all(f.file, "results/diverged", H5T_NATIVE_LLONG, sizeof(long long), NULL, NULL);
+    hsize_t d1[3] = {0}, d2[3] = {0}, d3[3] = {0}, d4[3] = {0};
+    f.n_out = read_all(f.file, "design/n_outriggers", H5T_NATIVE_INT, sizeof(int), d1, NULL);
+    f.mode = read_all(f.file, "design/mode", H5T_NATIVE_INT, sizeof(int), d2, NULL);
+    f.complete = read_all(f.file, "design/complete", H5T_NATIVE_UCHAR, 1, d3, NULL);
+    long long *div = read_all(f.file, "results/diverged", H5T_NATIVE_LLONG, sizeof(long long), d4, NULL);
+    if (f.position && ((long)d1[0] != f.P || (long)d2[0] != f.P || (long)d3[0] != f.P ||
+                       (long)d4[0] != f.P || f.nmax < 1)) {
+        free(div);
+        div = NULL; /* reported below as unreadable */
+    }
     hsize_t tdims[3] = {0};
     double *t = read_all(f.file, "time", H5T_NATIVE_DOUBLE, sizeof(double), tdims, NULL);
     int rc = PG_OK;

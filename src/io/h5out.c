@@ -203,7 +203,6 @@ static int create_results(hid_t file, const pg_job *job, const pg_plan *plan, re
     const hsize_t P = (hsize_t)job->n_points, T = (hsize_t)job->n_out, R = (hsize_t)job->realizations;
     hid_t g_res, g_samples = -1, g_design;
     hsize_t dims[3] = {P, 0, 0};
-    memset(d, 0xff, sizeof *d); /* every hid_t = -1 */
     if (make_group(file, "results", &g_res, err))
         return err->code;
     g_design = H5Gopen2(file, "design", H5P_DEFAULT);
@@ -301,14 +300,20 @@ static int write_point(const pg_job *job, const pg_plan *plan, const pg_point_st
     return rc;
 }
 
+/* Phases that can fail on one rank only are followed by an agreement, so no rank enters a
+ * collective HDF5 call (dataset creation, closing) that another has skipped. */
 static int write_file(hid_t file, const pg_job *job, const pg_plan *plan, const pg_run_result *res,
                       MPI_Comm comm, pg_error *err)
 {
     result_datasets d;
-    if (write_root_attributes(file, job, res, comm, err) ||
-        write_grid_and_design(file, job, plan, res->rank, err))
-        return err->code;
-    int rc = create_results(file, job, plan, &d, err);
+    memset(&d, 0xff, sizeof d); /* every hid_t = -1 */
+    int rc = write_root_attributes(file, job, res, comm, err);
+    if (rc == PG_OK)
+        rc = write_grid_and_design(file, job, plan, res->rank, err);
+    rc = pg_mpi_agree(comm, rc, "writing /time, /design and /coefficients", err);
+    if (rc == PG_OK)
+        rc = create_results(file, job, plan, &d, err);
+    rc = pg_mpi_agree(comm, rc, "creating /results", err);
     double *rms = rc == PG_OK ? pg_calloc(2 * (size_t)job->n_out, sizeof(double), err) : NULL;
     if (rc == PG_OK && !rms)
         rc = err->code;
@@ -318,6 +323,28 @@ static int write_file(hid_t file, const pg_job *job, const pg_plan *plan, const 
     free(rms);
     close_results(&d);
     return rc;
+}
+
+/* After a failure some groups, datasets or types may still be open, and H5Fclose would
+ * leave the file open for HDF5 to tear down inside MPI_Finalize: close them all first. */
+static void close_open_objects(hid_t file)
+{
+    const unsigned types = H5F_OBJ_DATASET | H5F_OBJ_GROUP | H5F_OBJ_DATATYPE | H5F_OBJ_ATTR | H5F_OBJ_LOCAL;
+    ssize_t n = H5Fget_obj_count(file, types);
+    hid_t *ids = n > 0 ? calloc((size_t)n, sizeof *ids) : NULL;
+    if (!ids)
+        return;
+    n = H5Fget_obj_ids(file, types, (size_t)n, ids);
+    for (ssize_t i = 0; i < n; ++i) {
+        switch (H5Iget_type(ids[i])) {
+        case H5I_DATASET: H5Dclose(ids[i]); break;
+        case H5I_GROUP: H5Gclose(ids[i]); break;
+        case H5I_DATATYPE: H5Tclose(ids[i]); break;
+        case H5I_ATTR: H5Aclose(ids[i]); break;
+        default: break;
+        }
+    }
+    free(ids);
 }
 
 int pg_h5_write_run(const char *path, const pg_job *job, const pg_plan *plan,
@@ -331,14 +358,25 @@ int pg_h5_write_run(const char *path, const pg_job *job, const pg_plan *plan,
         return PG_FAIL(err, PG_ERUNTIME, "HDF5: cannot set up MPI-IO file access");
     hid_t file = H5Fcreate(partial, H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
     H5Pclose(fapl);
-    int rc = file < 0 ? PG_FAIL(err, PG_ERUNTIME, "cannot create %s", partial)
-                      : write_file(file, job, plan, res, comm, err);
-    if (file >= 0 && H5Fclose(file) < 0 && rc == PG_OK)
-        rc = PG_FAIL(err, PG_ERUNTIME, "HDF5: closing %s failed", partial);
-    int bad = rc != PG_OK, any_bad = 1;
-    if (PG_MPI(MPI_Allreduce(&bad, &any_bad, 1, MPI_INT, MPI_MAX, comm), err) == PG_OK && any_bad &&
-        rc == PG_OK)
-        rc = PG_FAIL(err, PG_ERUNTIME, "another rank failed writing %s", partial);
+    /* H5Fcreate is collective: agree on it before anything else */
+    int rc = pg_mpi_agree(comm, file < 0 ? PG_FAIL(err, PG_ERUNTIME, "cannot create %s", partial) : PG_OK,
+                          "creating the output file", err);
+    if (rc == PG_OK)
+        rc = write_file(file, job, plan, res, comm, err);
+    if (file >= 0) {
+        close_open_objects(file);
+        if (H5Fclose(file) < 0) {
+            /* HDF5 keeps a file whose close failed and crashes tearing it down later (in
+             * MPI_Finalize): report, remove the partial file and stop every rank now. */
+            if (rc == PG_OK)
+                PG_FAIL(err, PG_ERUNTIME, "HDF5: closing %s failed (disk full?)", partial);
+            pg_error_print(err);
+            unlink(partial);
+            fflush(stderr);
+            MPI_Abort(comm, PG_ERUNTIME);
+        }
+    }
+    rc = pg_mpi_agree(comm, rc, "writing the output file", err);
     if (res->rank == 0) {
         if (rc == PG_OK && rename(partial, path) != 0)
             rc = PG_FAIL(err, PG_ERUNTIME, "cannot rename %s to %s", partial, path);

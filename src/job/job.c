@@ -8,6 +8,9 @@
 #include "job/settings.h"
 #include "job/sweep.h"
 
+/* Output times are held per point and observable in memory: a bound keeps sizes in int. */
+#define PG_MAX_OUTPUT_TIMES 10000000
+
 static const char *const top_keys[] = {"job", "model", "excitation", "sweep", "output", NULL};
 static const char *const job_keys[] = {"name", "model", "seed", "realizations", "dt", "duration",
                                        "output_every", "integrator", "block",
@@ -62,6 +65,15 @@ static int load_job_section(const pg_cfg *c, pg_job *job, pg_error *err)
         return pg_setting_fail(c, config_setting_get_member(g, "duration"), err,
                                "duration/dt = %.3g steps; at most 2^32 - 1", steps);
     job->n_steps = (long)steps;
+    if (job->output_every > job->n_steps)
+        return pg_setting_fail(c, config_setting_get_member(g, "output_every"), err,
+                               "%d is more than the %ld steps of duration/dt", job->output_every,
+                               job->n_steps);
+    if (job->n_steps / job->output_every + 1 > PG_MAX_OUTPUT_TIMES)
+        return pg_setting_fail(c, config_setting_get_member(g, "duration"), err,
+                               "%ld output times (duration/dt/output_every); at most %d: raise "
+                               "job.output_every", job->n_steps / job->output_every + 1,
+                               PG_MAX_OUTPUT_TIMES);
     job->n_out = (int)(job->n_steps / job->output_every) + 1;
     return PG_OK;
 }
@@ -90,8 +102,8 @@ static int load_model_section(const pg_cfg *c, pg_job *job, pg_error *err)
     job->modes = (int)modes;
     pg_params *prm = &job->model_params;
     double dmodes = (double)modes;
-    pg_params_set_string(prm, "form", job->form);
-    pg_params_set_numbers(prm, "modes", &dmodes, 1);
+    if (pg_params_set_string(prm, "form", job->form) || pg_params_set_numbers(prm, "modes", &dmodes, 1))
+        return PG_FAIL(err, PG_ERUNTIME, "too many model parameters");
     /* beam data: thesis Table 3.1; C_d and r are this project's documented choice */
     if (copy_number(c, g, "L", 20.78, 0.0, 1, prm, "L", err) ||
         copy_number(c, g, "m", 760.0, 0.0, 1, prm, "m", err) ||
@@ -115,7 +127,8 @@ static int load_model_section(const pg_cfg *c, pg_job *job, pg_error *err)
             return pg_setting_fail(c, init, err, "needs %d values (%s) for form = \"%s\", got %d", n_state,
                                    coupled ? "theta_1..theta_M, then their rates" : "theta, theta_dot",
                                    job->form, n);
-        pg_params_set_numbers(prm, "initial", v, n);
+        if (pg_params_set_numbers(prm, "initial", v, n))
+            return pg_setting_fail(c, init, err, "at most %d values", PG_PARAM_MAX_VALUES);
     }
     config_setting_t *ov;
     if (group_or_fail(c, "model.override", 0, &ov, err))

@@ -46,6 +46,10 @@ static int numeric_axis(const pg_cfg *c, const config_setting_t *s, int integer,
         ax->count = (int)floor(span + 1e-9) + 1;
         for (int i = 0; i < ax->count; ++i)
             ax->value[i] = from + i * step;
+        /* from + n*step can overshoot `to` by an ulp (0.09 + 13*0.07 > 1.0): the last value
+         * is `to` itself when the range ends there */
+        if (fabs(ax->value[ax->count - 1] - to) <= 1e-9 * step)
+            ax->value[ax->count - 1] = to;
     } else {
         int n = 0;
         if (config_setting_type(s) != CONFIG_TYPE_ARRAY && config_setting_type(s) != CONFIG_TYPE_LIST)

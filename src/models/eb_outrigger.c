@@ -39,25 +39,30 @@ typedef struct beam {
     double L, m, E, I, S, gamma, C_d, r;
 } beam;
 
-static void add_scalar(pg_model *m, const char *name, double v)
+/* The add_* helpers return 1 when the coefficient table is full (a programming error
+ * that setup reports rather than dropping a coefficient). */
+static int add_scalar(pg_model *m, const char *name, double v)
 {
     pg_coefficient *c = pg_model_add_coefficient(m, name, 0, 0, 0);
     if (c)
         c->values[0] = v;
+    return c == NULL;
 }
 
-static void add_vector(pg_model *m, const char *name, const double *v, int n)
+static int add_vector(pg_model *m, const char *name, const double *v, int n)
 {
     pg_coefficient *c = pg_model_add_coefficient(m, name, 1, n, 0);
     if (c)
         memcpy(c->values, v, (size_t)n * sizeof *v);
+    return c == NULL;
 }
 
-static void add_matrix(pg_model *m, const char *name, const double *v, int n)
+static int add_matrix(pg_model *m, const char *name, const double *v, int n)
 {
     pg_coefficient *c = pg_model_add_coefficient(m, name, 2, n, n);
     if (c)
         memcpy(c->values, v, (size_t)n * n * sizeof *v);
+    return c == NULL;
 }
 
 static void set_obs(pg_model *m, int k, const char *name, const char *units, const char *desc)
@@ -133,14 +138,14 @@ static int eb_setup(const pg_params *prm, const pg_point *pt, pg_model *m, pg_er
         m->data[D_BETA] = beta;
         m->data[D_V] = V;
         m->data[D_TIP] = tip[0];
-        m->max_rate = 1.0;
-        add_scalar(m, "lambda", lam[0]);
-        add_scalar(m, "omega", omega[0]);
-        add_scalar(m, "gamma", gamma);
-        add_scalar(m, "H", H);
-        add_scalar(m, "beta", beta);
-        add_scalar(m, "V", V);
-        add_scalar(m, "tip_factor", tip[0]);
+        /* fastest rate of theta'' + c theta' + theta: 1 if underdamped, else the larger
+         * root (c + sqrt(c^2 - 4))/2 ~ c, so strong dampers tighten the step guard */
+        const double c = gamma + H;
+        m->max_rate = c > 2.0 ? 0.5 * (c + sqrt(c * c - 4.0)) : 1.0;
+        if (add_scalar(m, "lambda", lam[0]) | add_scalar(m, "omega", omega[0]) |
+            add_scalar(m, "gamma", gamma) | add_scalar(m, "H", H) | add_scalar(m, "beta", beta) |
+            add_scalar(m, "V", V) | add_scalar(m, "tip_factor", tip[0]))
+            return PG_FAIL(err, PG_ERUNTIME, "coefficient table full");
         m->n_obs = 3;
         set_obs(m, 0, "theta", "1", "modal amplitude q_n/L");
         set_obs(m, 1, "theta_dot", "1/tau", "d theta / d tau, tau = omega_n t");
@@ -164,20 +169,24 @@ static int eb_setup(const pg_params *prm, const pg_point *pt, pg_model *m, pg_er
             m->data[D_KB + n * MMAX + k] = kap * B[n * M + k] / mass[n];
         }
     }
+    /* the fastest natural rate, or a Gershgorin bound of the damping rows if larger */
     m->max_rate = m->data[D_RATE + M - 1];
-    add_vector(m, "lambda", lam, M);
-    add_vector(m, "omega", omega, M);
-    add_vector(m, "mass", mass, M);
-    add_vector(m, "participation", part, M);
-    add_matrix(m, "damping", h, M);
-    add_matrix(m, "A", A, M);
-    add_matrix(m, "B", B, M);
-    add_scalar(m, "gamma", gamma);
-    add_scalar(m, "kappa", kap);
-    add_vector(m, "tip_factor", tip, M);
+    for (int n = 0; n < M; ++n) {
+        double row = gamma * m->data[D_RATE + n];
+        for (int k = 0; k < M; ++k)
+            row += fabs(m->data[D_HM + n * MMAX + k]);
+        if (row > m->max_rate)
+            m->max_rate = row;
+    }
+    if (add_vector(m, "lambda", lam, M) | add_vector(m, "omega", omega, M) |
+        add_vector(m, "mass", mass, M) | add_vector(m, "participation", part, M) |
+        add_matrix(m, "damping", h, M) | add_matrix(m, "A", A, M) | add_matrix(m, "B", B, M) |
+        add_scalar(m, "gamma", gamma) | add_scalar(m, "kappa", kap) |
+        add_vector(m, "tip_factor", tip, M))
+        return PG_FAIL(err, PG_ERUNTIME, "coefficient table full");
     m->n_obs = M + 2;
     for (int n = 0; n < M; ++n) {
-        char name[8], desc[64];
+        char name[16], desc[64];
         snprintf(name, sizeof name, "q%d", n + 1);
         snprintf(desc, sizeof desc, "modal amplitude q_%d/L", n + 1);
         set_obs(m, n, name, "1", desc);

@@ -54,17 +54,15 @@ static void track(pg_block_work *w, int n_obs, int lanes)
     }
 }
 
-/* At output time i: mark lanes that left the finite/bounded region, then add the valid
- * lanes to the ensemble sums (lane order) and record samples. Returns lanes newly lost. */
-static int record(pg_block_work *w, pg_block_stats *out, int i, int lanes, double bound,
-                  const unsigned char *exclude)
+/* Mark lanes whose observables left the finite, bounded region; returns lanes newly lost. */
+static int mark_diverged(pg_block_work *w, int n_obs, int lanes, double bound)
 {
     const size_t s = (size_t)w->stride;
     int lost = 0;
     for (int l = 0; l < lanes; ++l) {
         if (!w->valid[l])
             continue;
-        for (int k = 0; k < out->n_obs; ++k) {
+        for (int k = 0; k < n_obs; ++k) {
             const double y = w->obs[k * s + l];
             if (!isfinite(y) || fabs(y) > bound) {
                 w->valid[l] = 0;
@@ -73,6 +71,16 @@ static int record(pg_block_work *w, pg_block_stats *out, int i, int lanes, doubl
             }
         }
     }
+    return lost;
+}
+
+/* At output time i: mark diverged lanes, then add the valid lanes to the ensemble sums
+ * (lane order) and record samples. Returns lanes newly lost. */
+static int record(pg_block_work *w, pg_block_stats *out, int i, int lanes, double bound,
+                  const unsigned char *exclude)
+{
+    const size_t s = (size_t)w->stride;
+    const int lost = mark_diverged(w, out->n_obs, lanes, bound);
     for (int k = 0; k < out->n_obs; ++k) {
         const double *y = w->obs + k * s;
         double sum = 0.0, sumsq = 0.0;
@@ -130,6 +138,9 @@ static int integrate(const pg_plan *plan, int p, int b, pg_block_work *w, pg_blo
             lost += record(w, out, i, lanes, job->divergence_bound, exclude);
         }
     }
+    /* steps after the last output time still count for the peaks and time-RMS */
+    if (job->n_steps % job->output_every != 0)
+        lost += mark_diverged(w, n_obs, lanes, job->divergence_bound);
     return lost;
 }
 
@@ -157,15 +168,15 @@ int pg_block_run(const pg_plan *plan, int p, int b, pg_block_work *w, pg_block_s
             w->valid[l] = w->valid[l] && !exclude[l];
     }
     const double n_steps = (double)(job->n_steps > 0 ? job->n_steps : 1);
-    out->n_valid = 0;
+    int n_valid = 0;
     for (int l = 0; l < lanes; ++l)
-        out->n_valid += w->valid[l];
+        n_valid += w->valid[l];
+    pg_block_stats_set_valid(out, n_valid);
     for (int k = 0; k < plan->n_obs; ++k)
         for (int l = 0; l < lanes; ++l) {
             const size_t i = (size_t)k * w->stride + l;
             out->peak[k * lanes + l] = w->valid[l] ? w->peak[i] : NAN;
             out->time_rms[k * lanes + l] = w->valid[l] ? sqrt(w->sumsq_t[i] / n_steps) : NAN;
         }
-    out->buf[3] = out->n_valid;
     return PG_OK;
 }

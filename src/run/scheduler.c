@@ -8,16 +8,6 @@
 #include "run/progress.h"
 #include "run/scheduler.h"
 
-int pg_mpi_check(int rc, const char *what, const char *func, const char *file, int line, pg_error *err)
-{
-    if (rc == MPI_SUCCESS)
-        return PG_OK;
-    char text[MPI_MAX_ERROR_STRING];
-    int len = 0;
-    MPI_Error_string(rc, text, &len);
-    return pg_error_set(err, PG_ERUNTIME, func, file, line, "%s failed: %s", what, text);
-}
-
 static int owner_of(int point, int size)
 {
     return point % size;
@@ -85,7 +75,7 @@ static int work_loop(const pg_plan *plan, MPI_Comm comm, int quiet, const volati
         }
         pg_block_work_free(&w);
         if (rc != PG_OK) {
-#pragma omp critical(pg_error)
+#pragma omp critical(pg_mpi)
             {
                 if (!failed)
                     *err = terr;
@@ -143,8 +133,12 @@ static int exchange(const pg_plan *plan, MPI_Comm comm, int rank, int size, pg_b
         long item = (long)b.point * plan->n_blocks + b.block;
         local[item] = b;
     }
-    if (n_req > 0 && rc == PG_OK)
-        rc = PG_MPI(MPI_Waitall(n_req, req, MPI_STATUSES_IGNORE), err);
+    /* the send buffers are freed below: wait for the sends even after a failure */
+    if (n_req > 0) {
+        int wrc = PG_MPI(MPI_Waitall(n_req, req, MPI_STATUSES_IGNORE), rc == PG_OK ? err : NULL);
+        if (rc == PG_OK)
+            rc = wrc;
+    }
     for (long i = 0; i < plan->n_items; ++i)
         if (who[i] == rank && owner_of((int)(i / plan->n_blocks), size) != rank)
             pg_block_stats_free(&local[i]);
@@ -193,15 +187,13 @@ int pg_run_execute(const pg_plan *plan, MPI_Comm comm, int quiet, const volatile
 
     double t0 = MPI_Wtime();
     int rc = work_loop(plan, comm, quiet, stop, local, &res->threads, err);
-    /* every rank must agree before the collective exchange */
-    int any = rc != PG_OK, all_any = 1;
-    if (PG_MPI(MPI_Allreduce(&any, &all_any, 1, MPI_INT, MPI_MAX, comm), err) == PG_OK && all_any &&
-        rc == PG_OK)
-        rc = PG_FAIL(err, PG_ERUNTIME, "another rank failed during the integration");
+    rc = pg_mpi_agree(comm, rc, "the integration", err);
     if (rc == PG_OK)
         rc = exchange(plan, comm, res->rank, res->size, local, err);
+    rc = pg_mpi_agree(comm, rc, "the exchange of block statistics", err);
     if (rc == PG_OK)
         rc = merge_owned(plan, local, res, err);
+    rc = pg_mpi_agree(comm, rc, "the merge of block statistics", err);
     res->seconds = MPI_Wtime() - t0;
     for (long i = 0; i < plan->n_items; ++i)
         pg_block_stats_free(&local[i]);

@@ -8,6 +8,7 @@
 #include <mpi.h>
 #include <signal.h>
 
+#include "core/mpi_check.h"
 #include "core/stats.h"
 #include "run/plan.h"
 
@@ -24,9 +25,5 @@ typedef struct pg_run_result {
 int pg_run_execute(const pg_plan *plan, MPI_Comm comm, int quiet, const volatile sig_atomic_t *stop,
                    pg_run_result *res, pg_error *err);
 void pg_run_result_free(pg_run_result *res);
-
-/* Check an MPI return code (the communicator's handler is set to MPI_ERRORS_RETURN). */
-int pg_mpi_check(int rc, const char *what, const char *func, const char *file, int line, pg_error *err);
-#define PG_MPI(call, err) pg_mpi_check((call), #call, __func__, __FILE__, __LINE__, (err))
 
 #endif

@@ -324,6 +324,10 @@ def file_cases():
     t = edit(("samples = 0;", "samples = 0; divergence_bound = 0.0;"))
     add("divergence_bound-0", t, at(t, "divergence_bound", "output.divergence_bound"))
 
+    # more output interval than steps
+    t = edit(("  output_every = 10;", "  output_every = 1000;"))
+    add("output_every-beyond-steps", t, at(t, "output_every", "job.output_every"))
+
     # deterministic integrator with noise
     t = edit(("  integrator = \"kasdin_srk4\";", "  integrator = \"rk4\";"))
     add("rk4-with-noise", t, at(t, "integrator", "job.integrator"))
@@ -333,7 +337,8 @@ def file_cases():
              ("  position = [0.3, 0.7];", "  position = [0.3, 0.7];\n  mode = [1, 5];"))
     add("step-guard-SI-dt", t, at(t, "dt =", "job.dt"), "job.dt <=")
     add("step-guard-SI-dt-names-setting", t, JOB, "job.dt", "job.dt <=")
-    t = edit(("  dt = 0.05;", "  dt = 2.0;"), ("  duration = 5.0;", "  duration = 10.0;"))
+    t = edit(("  dt = 0.05;", "  dt = 2.0;"), ("  duration = 5.0;", "  duration = 10.0;"),
+             ("  output_every = 10;", "  output_every = 1;"))
     add("step-guard-dimensionless-dt", t, at(t, "dt =", "job.dt"), "job.dt <=")
     return c
 

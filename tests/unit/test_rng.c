@@ -39,9 +39,9 @@ static void normals_depend_on_realization_only(void)
             CHECK(a[k * STRIDE + l] == b[k * 16], "lane %d normal %d", l, k);
     }
     /* an odd count gives the same first normals */
-    double c[3 * STRIDE];
+    double c[COUNT * STRIDE];
     pg_rng_normals(&rng, 77u, 1000u, LANES, 3, STRIDE, c);
-    CHECK(memcmp(a, c, sizeof c) == 0, "odd count changed the stream");
+    CHECK(memcmp(a, c, 3 * STRIDE * sizeof(double)) == 0, "odd count changed the stream");
     /* another step, point tag or seed gives other numbers */
     pg_rng other = rng;
     other.point_tag = 5;
