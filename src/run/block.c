@@ -97,8 +97,12 @@ static int record(pg_block_work *w, pg_block_stats *out, int i, int lanes, doubl
     return lost;
 }
 
+/* Steps between polls of the stop flag: long blocks still stop within a fraction of a second. */
+#define STOP_POLL_STEPS 4096
+
 /* One pass over the time grid. Lanes in exclude[] are integrated (their noise is part of
- * the block's random stream) but kept out of the ensemble sums. */
+ * the block's random stream) but kept out of the ensemble sums. Returns the lanes lost to
+ * divergence, or -1 when stopped. */
 static int integrate(const pg_plan *plan, int p, int b, pg_block_work *w, pg_block_stats *out,
                      const unsigned char *exclude)
 {
@@ -128,6 +132,8 @@ static int integrate(const pg_plan *plan, int p, int b, pg_block_work *w, pg_blo
     int lost = record(w, out, 0, lanes, job->divergence_bound, exclude);
 
     for (long step = 0; step < job->n_steps; ++step) {
+        if (step % STOP_POLL_STEPS == 0 && w->stop && *w->stop)
+            return -1;
         if (n_z > 0)
             pg_rng_normals(&rng, (uint32_t)step, r0, lanes, n_z, w->stride, w->z);
         pg_srk_step(plan->table, &sde, (double)step * pp->h, pp->h, w->x, w->z, &w->srk, lanes);
@@ -157,13 +163,22 @@ int pg_block_run(const pg_plan *plan, int p, int b, pg_block_work *w, pg_block_s
 
     unsigned char exclude[4096] = {0};
     int lost = integrate(plan, p, b, w, out, exclude);
+    if (lost < 0) {
+        pg_block_stats_free(out);
+        return PG_FAIL(err, PG_ERUNTIME, "interrupted by a signal; nothing was written "
+                       "(checkpoint/resume is not implemented yet)");
+    }
     if (lost > 0) {
         /* A lane diverged after it had entered the sums: integrate the block again with
          * it excluded from the start. The streams are counter-based, so the second pass
          * reproduces the first exactly for every other lane. */
         for (int l = 0; l < lanes; ++l)
             exclude[l] = !w->valid[l];
-        integrate(plan, p, b, w, out, exclude);
+        if (integrate(plan, p, b, w, out, exclude) < 0) {
+            pg_block_stats_free(out);
+            return PG_FAIL(err, PG_ERUNTIME, "interrupted by a signal; nothing was written "
+                           "(checkpoint/resume is not implemented yet)");
+        }
         for (int l = 0; l < lanes; ++l)
             w->valid[l] = w->valid[l] && !exclude[l];
     }

@@ -3,6 +3,8 @@
 #ifndef PG_BLOCK_H
 #define PG_BLOCK_H
 
+#include <signal.h>
+
 #include "core/srk.h"
 #include "core/stats.h"
 #include "run/plan.h"
@@ -13,12 +15,14 @@ typedef struct pg_block_work {
     double *x, *z, *obs, *peak, *sumsq_t, *acc, *scratch;
     unsigned char *valid;
     pg_srk_work srk;
+    const volatile sig_atomic_t *stop; /* polled every few thousand steps; may be NULL */
 } pg_block_work;
 
 int pg_block_work_init(pg_block_work *w, const pg_plan *plan, pg_error *err);
 void pg_block_work_free(pg_block_work *w);
 
-/* Run item (point p, block b) into out (allocated here). */
+/* Run item (point p, block b) into out (allocated here). Fails with PG_ERUNTIME when
+ * *w->stop becomes nonzero during the integration. */
 int pg_block_run(const pg_plan *plan, int p, int b, pg_block_work *w, pg_block_stats *out,
                  pg_error *err);
 

@@ -55,6 +55,7 @@ static int work_loop(const pg_plan *plan, MPI_Comm comm, int quiet, const volati
         pg_error_clear(&terr);
         pg_block_work w;
         int rc = pg_block_work_init(&w, plan, &terr);
+        w.stop = stop_flag;
         while (rc == PG_OK) {
             long item = 0;
             int stop;
