@@ -10,30 +10,35 @@
  */
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "modal/cantilever.h"
 #include "models/model.h"
 
-enum { FORM_SINGLE = 0, FORM_COUPLED = 1 };
 #define MMAX PG_CANTILEVER_MAX_MODES
 
-/* Layout of m->data. */
-enum {
-    D_FORM = 0,
-    D_MODES = 1,
+/* What drift and observe need, prepared by setup (m->impl). */
+typedef struct eb_coefficients {
+    int coupled;
+    int M;                    /* modes integrated: 1 in the single-mode form */
     /* single mode */
-    D_DAMP = 2, D_BETA = 3, D_V = 4, D_TIP = 5,
+    double damping;           /* gamma + H */
+    double beta, V, tip;
     /* coupled */
-    D_GAMMA = 2, D_KAPPA = 3,
-    D_RATE = 8,                 /* r_n [M] */
-    D_HM = D_RATE + MMAX,       /* h_nk / M_n [M][M] */
-    D_A = D_HM + MMAX * MMAX,   /* [M][M] */
-    D_KB = D_A + MMAX * MMAX,   /* kappa B_nk / M_n [M][M] */
-    D_VN = D_KB + MMAX * MMAX,  /* P_n / M_n [M] */
-    D_TIPN = D_VN + MMAX,       /* L X_n(1) [M] */
-    D_END = D_TIPN + MMAX
-};
+    double gamma;
+    double rate[MMAX];        /* r_n = (lambda_n / lambda_1)^2 */
+    double hM[MMAX][MMAX];    /* h_nk / M_n */
+    double A[MMAX][MMAX];
+    double kB[MMAX][MMAX];    /* kappa B_nk / M_n */
+    double Vn[MMAX];          /* P_n / M_n */
+    double tipn[MMAX];        /* L X_n(1) */
+} eb_coefficients;
+
+static const eb_coefficients *coefficients_of(const pg_model *m)
+{
+    return m->impl;
+}
 
 typedef struct beam {
     double L, m, E, I, S, gamma, C_d, r;
@@ -104,6 +109,10 @@ static int eb_setup(const pg_params *prm, const pg_point *pt, pg_model *m, pg_er
 
     memset(m, 0, sizeof *m);
     m->type = &pg_model_eb_outrigger;
+    eb_coefficients *co = pg_calloc(1, sizeof *co, err);
+    if (!co)
+        return err->code;
+    m->impl = co;
     double lam[MMAX], mass[MMAX], part[MMAX], A[MMAX * MMAX], B[MMAX * MMAX], h[MMAX * MMAX];
     double omega[MMAX], tip[MMAX];
     for (int n = 0; n < M; ++n) {
@@ -132,12 +141,12 @@ static int eb_setup(const pg_params *prm, const pg_point *pt, pg_model *m, pg_er
         double H = pg_params_number(prm, "override.H", h[0] / mass[0]);
         double beta = pg_params_number(prm, "override.beta", kappa * A[0] * B[0] / mass[0]);
         double V = pg_params_number(prm, "override.V", part[0] / mass[0]);
-        m->data[D_FORM] = FORM_SINGLE;
-        m->data[D_MODES] = 1;
-        m->data[D_DAMP] = gamma + H;
-        m->data[D_BETA] = beta;
-        m->data[D_V] = V;
-        m->data[D_TIP] = tip[0];
+        co->coupled = 0;
+        co->M = 1;
+        co->damping = gamma + H;
+        co->beta = beta;
+        co->V = V;
+        co->tip = tip[0];
         /* fastest rate of theta'' + c theta' + theta: 1 if underdamped, else the larger
          * root (c + sqrt(c^2 - 4))/2 ~ c, so strong dampers tighten the step guard */
         const double c = gamma + H;
@@ -155,26 +164,25 @@ static int eb_setup(const pg_params *prm, const pg_point *pt, pg_model *m, pg_er
 
     const double gamma = pg_params_number(prm, "override.gamma", b.gamma);
     const double kap = pg_params_number(prm, "override.kappa", kappa);
-    m->data[D_FORM] = FORM_COUPLED;
-    m->data[D_MODES] = M;
-    m->data[D_GAMMA] = gamma;
-    m->data[D_KAPPA] = kap;
+    co->coupled = 1;
+    co->M = M;
+    co->gamma = gamma;
     for (int n = 0; n < M; ++n) {
-        m->data[D_RATE + n] = (lam[n] / lam[0]) * (lam[n] / lam[0]);
-        m->data[D_VN + n] = part[n] / mass[n];
-        m->data[D_TIPN + n] = tip[n];
+        co->rate[n] = (lam[n] / lam[0]) * (lam[n] / lam[0]);
+        co->Vn[n] = part[n] / mass[n];
+        co->tipn[n] = tip[n];
         for (int k = 0; k < M; ++k) {
-            m->data[D_HM + n * MMAX + k] = h[n * M + k] / mass[n];
-            m->data[D_A + n * MMAX + k] = A[n * M + k];
-            m->data[D_KB + n * MMAX + k] = kap * B[n * M + k] / mass[n];
+            co->hM[n][k] = h[n * M + k] / mass[n];
+            co->A[n][k] = A[n * M + k];
+            co->kB[n][k] = kap * B[n * M + k] / mass[n];
         }
     }
     /* the fastest natural rate, or a Gershgorin bound of the damping rows if larger */
-    m->max_rate = m->data[D_RATE + M - 1];
+    m->max_rate = co->rate[M - 1];
     for (int n = 0; n < M; ++n) {
-        double row = gamma * m->data[D_RATE + n];
+        double row = gamma * co->rate[n];
         for (int k = 0; k < M; ++k)
-            row += fabs(m->data[D_HM + n * MMAX + k]);
+            row += fabs(co->hM[n][k]);
         if (row > m->max_rate)
             m->max_rate = row;
     }
@@ -199,7 +207,8 @@ static int eb_setup(const pg_params *prm, const pg_point *pt, pg_model *m, pg_er
 static void single_drift(const pg_model *m, const double *x, const double *acc, double *dx,
                          int lanes, int stride)
 {
-    const double c = m->data[D_DAMP], beta = m->data[D_BETA], V = m->data[D_V];
+    const eb_coefficients *co = coefficients_of(m);
+    const double c = co->damping, beta = co->beta, V = co->V;
     const double *restrict th = x, *restrict om = x + stride;
     double *restrict dth = dx, *restrict dom = dx + stride;
     for (int l = 0; l < lanes; ++l) {
@@ -213,20 +222,21 @@ static void single_drift(const pg_model *m, const double *x, const double *acc, 
 static void coupled_drift(const pg_model *m, const double *x, const double *acc, double *dx,
                           double *scratch, int lanes, int stride)
 {
-    const int M = (int)m->data[D_MODES];
-    const double gamma = m->data[D_GAMMA];
+    const eb_coefficients *co = coefficients_of(m);
+    const int M = co->M;
+    const double gamma = co->gamma;
     double *restrict quad = scratch;
     for (int l = 0; l < lanes; ++l)
         quad[l] = 0.0;
     for (int n = 0; n < M; ++n)
         for (int k = 0; k < M; ++k) {
-            const double a = m->data[D_A + n * MMAX + k];
+            const double a = co->A[n][k];
             const double *restrict tn = x + (size_t)n * stride, *restrict tk = x + (size_t)k * stride;
             for (int l = 0; l < lanes; ++l)
                 quad[l] += a * tn[l] * tk[l];
         }
     for (int n = 0; n < M; ++n) {
-        const double rn = m->data[D_RATE + n], Vn = m->data[D_VN + n];
+        const double rn = co->rate[n], Vn = co->Vn[n];
         const double *restrict tn = x + (size_t)n * stride, *restrict vn = x + (size_t)(M + n) * stride;
         double *restrict dtn = dx + (size_t)n * stride, *restrict dvn = dx + (size_t)(M + n) * stride;
         for (int l = 0; l < lanes; ++l) {
@@ -234,7 +244,7 @@ static void coupled_drift(const pg_model *m, const double *x, const double *acc,
             dvn[l] = -gamma * rn * vn[l] - rn * rn * tn[l] - Vn * acc[l];
         }
         for (int k = 0; k < M; ++k) {
-            const double hk = m->data[D_HM + n * MMAX + k], bk = m->data[D_KB + n * MMAX + k];
+            const double hk = co->hM[n][k], bk = co->kB[n][k];
             const double *restrict tk = x + (size_t)k * stride, *restrict vk = x + (size_t)(M + k) * stride;
             for (int l = 0; l < lanes; ++l)
                 dvn[l] += -hk * vk[l] + bk * quad[l] * tk[l];
@@ -246,7 +256,7 @@ static void eb_drift(const pg_model *m, double t, const double *x, const double 
                      double *scratch, int lanes, int stride)
 {
     (void)t;
-    if (m->data[D_FORM] == FORM_SINGLE)
+    if (!coefficients_of(m)->coupled)
         single_drift(m, x, acc, dx, lanes, stride);
     else
         coupled_drift(m, x, acc, dx, scratch, lanes, stride);
@@ -254,8 +264,9 @@ static void eb_drift(const pg_model *m, double t, const double *x, const double 
 
 static void eb_observe(const pg_model *m, const double *x, double *obs, int lanes, int stride)
 {
-    if (m->data[D_FORM] == FORM_SINGLE) {
-        const double tipf = m->data[D_TIP];
+    const eb_coefficients *co = coefficients_of(m);
+    if (!co->coupled) {
+        const double tipf = co->tip;
         for (int l = 0; l < lanes; ++l) {
             obs[l] = x[l];
             obs[stride + l] = x[stride + l];
@@ -263,12 +274,12 @@ static void eb_observe(const pg_model *m, const double *x, double *obs, int lane
         }
         return;
     }
-    const int M = (int)m->data[D_MODES];
+    const int M = co->M;
     double *restrict tip = obs + (size_t)M * stride, *restrict tipd = obs + (size_t)(M + 1) * stride;
     for (int l = 0; l < lanes; ++l)
         tip[l] = tipd[l] = 0.0;
     for (int n = 0; n < M; ++n) {
-        const double f = m->data[D_TIPN + n];
+        const double f = co->tipn[n];
         const double *restrict tn = x + (size_t)n * stride, *restrict vn = x + (size_t)(M + n) * stride;
         double *restrict on = obs + (size_t)n * stride;
         for (int l = 0; l < lanes; ++l) {
@@ -279,9 +290,16 @@ static void eb_observe(const pg_model *m, const double *x, double *obs, int lane
     }
 }
 
+static void eb_release(pg_model *m)
+{
+    free(m->impl);
+    m->impl = NULL;
+}
+
 const pg_model_type pg_model_eb_outrigger = {
     .name = "eb_outrigger",
     .setup = eb_setup,
+    .release = eb_release,
     .drift = eb_drift,
     .observe = eb_observe,
 };

@@ -45,6 +45,8 @@ typedef struct pg_model_type {
     void (*drift)(const pg_model *m, double t, const double *x, const double *acc, double *dx,
                   double *scratch, int lanes, int stride);
     void (*observe)(const pg_model *m, const double *x, double *obs, int lanes, int stride);
+    /* frees what setup allocated in m->impl (also after a failed setup) */
+    void (*release)(pg_model *m);
 } pg_model_type;
 
 struct pg_model {
@@ -61,7 +63,7 @@ struct pg_model {
     int scratch_rows;            /* per-lane work space drift needs, in rows of stride */
     int n_coef;
     pg_coefficient coef[PG_MODEL_MAX_COEF];
-    double data[128];             /* model-specific coefficients used by drift/observe */
+    void *impl;                  /* model-specific coefficients used by drift/observe */
 };
 
 const pg_model_type *pg_model_type_find(const char *name);

@@ -13,8 +13,10 @@
 static int setup_point(const pg_job *job, const pg_point *p, pg_plan_point *pp, pg_error *err)
 {
     const pg_model_type *type = pg_model_type_find(job->model);
-    if (type->setup(&job->model_params, p, &pp->model, err))
+    if (type->setup(&job->model_params, p, &pp->model, err)) {
+        pp->model.type = type; /* so that pg_plan_free releases what setup allocated */
         return err->code;
+    }
     pp->ex = job->excitation;
     pp->h = job->dt;
     if (job->units_si) {
@@ -62,6 +64,9 @@ int pg_plan_build(pg_plan *plan, const pg_job *job, pg_error *err)
 
 void pg_plan_free(pg_plan *plan)
 {
+    for (int p = 0; plan->pt && p < plan->n_points; ++p)
+        if (plan->pt[p].model.type && plan->pt[p].model.type->release)
+            plan->pt[p].model.type->release(&plan->pt[p].model);
     free(plan->pt);
     plan->pt = NULL;
 }
