@@ -153,6 +153,14 @@ static int command_check(const cli *c, pg_error *err)
         printf("  steps: %ld of %g %s (%d output times)\n", job.n_steps, job.dt,
                job.units_si ? "s" : "tau", job.n_out);
         printf("  work: %d items, %.4g realization-steps\n", (int)plan.n_items, work_of(&job));
+        /* what the results occupy: in the file, and held in memory until the run ends */
+        const double per_point = 8.0 * plan.n_obs *
+            (2.0 * job.n_out + (job.per_realization ? 2.0 * job.realizations : 0.0) +
+             (double)job.samples * job.n_out + 5.0);
+        const double blocks = 8.0 * plan.n_items *
+            (2.0 * plan.n_obs * job.n_out + 2.0 * plan.n_obs * job.block);
+        printf("  output: about %.3g MB; results in memory during the run: about %.3g MB over all ranks\n",
+               job.n_points * per_point / 1e6, (blocks + job.n_points * per_point) / 1e6);
         for (int p = 0; p < job.n_points && p < 12; ++p) {
             const pg_point *pt = &job.points[p];
             printf("  point %d:", p);
