@@ -27,8 +27,6 @@ typedef struct pg_srk_table {
 double pg_srk_node(const pg_srk_table *tab, int stage);
 
 const pg_srk_table *pg_srk_table_find(const char *name);
-/* NULL-terminated list of the built-in tables, for messages and docs. */
-const pg_srk_table *const *pg_srk_tables(void);
 
 /* f for all lanes: dx[i*stride + l] = f_i(t, x[.. + l]). */
 typedef void (*pg_drift_fn)(const void *ctx, double t, const double *x, double *dx,

@@ -41,11 +41,6 @@ static const pg_srk_table rk4 = {
 
 static const pg_srk_table *const all_tables[] = {&kasdin_srk4, &euler_maruyama, &rk4, NULL};
 
-const pg_srk_table *const *pg_srk_tables(void)
-{
-    return all_tables;
-}
-
 const pg_srk_table *pg_srk_table_find(const char *name)
 {
     for (int i = 0; all_tables[i]; ++i)

@@ -45,7 +45,7 @@ void pg_excitation_acceleration(const pg_excitation *ex, double t, const double 
         return;
     }
     /* the envelope is evaluated once per stage for all lanes */
-    const double e = ex->scale * pg_envelope_value(&ex->envelope, t);
+    const double e = pg_envelope_value(&ex->envelope, t);
     const double c1 = e * 2.0 * ex->zeta_g * ex->omega_g, c0 = e * ex->omega_g * ex->omega_g;
     const double *restrict xf = xe, *restrict vf = xe + stride;
     for (int l = 0; l < lanes; ++l)

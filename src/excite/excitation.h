@@ -17,7 +17,6 @@ typedef struct pg_excitation {
     double S0;        /* two-sided PSD of the bedrock noise */
     double omega_g;   /* ground filter frequency */
     double zeta_g;    /* ground filter damping ratio */
-    double scale;     /* the acceleration handed to the model is scale * a */
     pg_envelope envelope;
 } pg_excitation;
 
@@ -37,7 +36,7 @@ double pg_excitation_noise_gain(const pg_excitation *ex);
  * omega S(omega w)/u^2, so S0 -> S0 omega / u^2, omega_g -> omega_g/omega. */
 void pg_excitation_rescale(pg_excitation *ex, double omega, double accel_unit);
 
-/* acc[l] = scale * e(t) * a(filter state of lane l); xe points at the first filter row. */
+/* acc[l] = e(t) * a(filter state of lane l); xe points at the first filter row. */
 void pg_excitation_acceleration(const pg_excitation *ex, double t, const double *xe,
                                 double *acc, int lanes, int stride);
 

@@ -159,7 +159,6 @@ static int load_excitation_section(const pg_cfg *c, pg_job *job, pg_error *err)
     char type[32] = "", unit[32] = "SI", env_type[32] = "none";
     pg_excitation *ex = &job->excitation;
     memset(ex, 0, sizeof *ex);
-    ex->scale = 1.0;
     pg_envelope_none(&ex->envelope);
     if (group_or_fail(c, "excitation", 1, &g, err) || pg_settings_only(c, g, excitation_keys, err) ||
         pg_get_choice(c, g, "type", 1, types, type, sizeof type, err) ||

@@ -118,7 +118,7 @@ static int build_axes(const pg_cfg *c, const config_setting_t *sweep, const pg_j
             if (have_positions)
                 return pg_setting_fail(c, s, err, "position and positions cannot both be swept");
             have_positions = 1;
-            if (name[8] == '\0') {
+            if (strcmp(name, "position") == 0) {
                 ax->kind = AXIS_POSITION;
                 if (numeric_axis(c, s, 0, ax, err))
                     return err->code;

@@ -25,11 +25,3 @@ pg_coefficient *pg_model_add_coefficient(pg_model *m, const char *name, int rank
     c->dims[1] = rank >= 2 ? d1 : 1;
     return c;
 }
-
-const pg_coefficient *pg_model_coefficient(const pg_model *m, const char *name)
-{
-    for (int i = 0; i < m->n_coef; ++i)
-        if (strcmp(m->coef[i].name, name) == 0)
-            return &m->coef[i];
-    return NULL;
-}

@@ -70,7 +70,6 @@ const pg_model_type *pg_model_type_find(const char *name);
 
 /* Helpers for setup functions. */
 pg_coefficient *pg_model_add_coefficient(pg_model *m, const char *name, int rank, int d0, int d1);
-const pg_coefficient *pg_model_coefficient(const pg_model *m, const char *name);
 
 extern const pg_model_type pg_model_eb_outrigger;
 
