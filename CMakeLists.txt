@@ -40,21 +40,26 @@ if(NOT PAGODA_GIT_COMMIT)
   set(PAGODA_GIT_COMMIT unknown)
 endif()
 
+# Components register themselves in their folder's registry.def; their sources are found
+# here, so a new model is one file plus one registry line.
+file(GLOB PAGODA_MODEL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/models/*.c)
+file(GLOB PAGODA_EXCITE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/excite/*.c)
 add_library(pagoda_core STATIC
   src/core/error.c
   src/core/mpi_check.c
   src/core/rng.c
+  src/core/schema.c
   src/core/srk.c
   src/core/srk_tables.c
   src/core/stats.c
-  src/excite/envelope.c
-  src/excite/excitation.c
+  ${PAGODA_EXCITE_SOURCES}
   src/modal/cantilever.c
-  src/models/params.c
-  src/models/model.c
-  src/models/eb_outrigger.c
+  ${PAGODA_MODEL_SOURCES}
   src/job/job.c
+  src/job/job_sections.c
+  src/job/section.c
   src/job/settings.c
+  src/job/settings_doc.c
   src/job/sweep.c
   src/run/system.c
   src/run/plan.c

@@ -3,6 +3,7 @@
  *   pagoda run JOB.cfg [-o OUT.h5] [--set key.path=value]... [--quiet]
  *   pagoda check JOB.cfg [--set ...]
  *   pagoda info OUT.h5
+ *   pagoda settings [COMPONENT] [--markdown]
  *
  * Exit codes: 0 success, 1 bad input, 2 runtime failure (3, interrupted with a resumable
  * checkpoint, is reserved for checkpoint/resume). */
@@ -16,10 +17,14 @@
 
 #include <hdf5.h>
 #include <mpi.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include "io/h5info.h"
 #include "io/h5out.h"
 #include "job/job.h"
+#include "job/settings_doc.h"
 #include "run/plan.h"
 #include "run/scheduler.h"
 
@@ -47,6 +52,7 @@ static void install_stop_handlers(void)
 
 typedef struct cli {
     const char *command;
+    int help, markdown;
     const char *target;   /* job file or result file */
     const char *output;
     char *sets[MAX_SETS];
@@ -54,21 +60,48 @@ typedef struct cli {
     int quiet;
 } cli;
 
-static void usage(FILE *f)
+static void usage(FILE *f, const char *command)
 {
-    fprintf(f,
-            "usage: pagoda run JOB.cfg [-o OUT.h5] [--set key.path=value]... [--quiet]\n"
-            "       pagoda check JOB.cfg [--set key.path=value]...\n"
-            "       pagoda info OUT.h5\n"
-            "Job settings: docs/job-file.md; output layout: docs/hdf5-schema.md.\n"
-            "Run on K ranks with mpirun -n K pagoda run ...; threads per rank from OMP_NUM_THREADS.\n");
+    if (command && strcmp(command, "run") == 0)
+        fprintf(f,
+                "usage: pagoda run JOB.cfg [-o OUT.h5] [--set key.path=value]... [--quiet]\n"
+                "Integrate every design point of the job and write OUT.h5 (default\n"
+                "results/<job file name>.h5; written as OUT.h5.partial, renamed when complete).\n"
+                "  -o, --output FILE   result file\n"
+                "  --set PATH=VALUE    change any setting, libconfig syntax: --set job.realizations=500,\n"
+                "                      --set 'sweep.model.mode=[1,2]', --set excitation.S0=0.01\n"
+                "  -q, --quiet         no progress lines\n"
+                "Run on K ranks with mpirun -n K pagoda run ...; threads per rank from OMP_NUM_THREADS.\n"
+                "Exit codes: 0 done, 1 bad input, 2 runtime failure.\n");
+    else if (command && strcmp(command, "check") == 0)
+        fprintf(f, "usage: pagoda check JOB.cfg [--set key.path=value]...\n"
+                   "Validate the job; print its design space, work, output size and the model's\n"
+                   "natural periods at the first points.\n");
+    else if (command && strcmp(command, "info") == 0)
+        fprintf(f, "usage: pagoda info OUT.h5\n"
+                   "What a result file holds: axes, completeness, diverged realizations, and the\n"
+                   "best point per statistic within each group of comparable points.\n");
+    else if (command && strcmp(command, "settings") == 0)
+        fprintf(f, "usage: pagoda settings [COMPONENT] [--markdown]\n"
+                   "Every setting of the job file, or of one model, excitation, envelope or section\n"
+                   "(job, output), with type, unit, range, default and meaning. --markdown prints\n"
+                   "docs/settings.md.\n");
+    else
+        fprintf(f,
+                "usage: pagoda run JOB.cfg [-o OUT.h5] [--set key.path=value]... [--quiet]\n"
+                "       pagoda check JOB.cfg [--set key.path=value]...\n"
+                "       pagoda info OUT.h5\n"
+                "       pagoda settings [COMPONENT] [--markdown]\n"
+                "       pagoda --version | --help | COMMAND --help\n"
+                "Job settings: pagoda settings, docs/settings.md; output layout: docs/hdf5-schema.md.\n"
+                "Run on K ranks with mpirun -n K pagoda run ...; threads per rank from OMP_NUM_THREADS.\n");
 }
 
 static int parse_cli(int argc, char **argv, cli *c, pg_error *err)
 {
     memset(c, 0, sizeof *c);
     if (argc < 2)
-        return PG_FAIL(err, PG_EINPUT, "missing command (run, check or info); see pagoda --help");
+        return PG_FAIL(err, PG_EINPUT, "missing command (run, check, info or settings); see pagoda --help");
     c->command = argv[1];
     for (int i = 2; i < argc; ++i) {
         const char *a = argv[i];
@@ -84,6 +117,10 @@ static int parse_cli(int argc, char **argv, cli *c, pg_error *err)
             c->sets[c->n_sets++] = argv[i] + 6;
         } else if (strcmp(a, "--quiet") == 0 || strcmp(a, "-q") == 0) {
             c->quiet = 1;
+        } else if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+            c->help = 1;
+        } else if (strcmp(a, "--markdown") == 0) {
+            c->markdown = 1;
         } else if (strcmp(a, "--resume") == 0) {
             return PG_FAIL(err, PG_EINPUT, "--resume: checkpoints are not implemented in this version");
         } else if (a[0] == '-' && a[1] != '\0') {
@@ -95,8 +132,10 @@ static int parse_cli(int argc, char **argv, cli *c, pg_error *err)
         }
     }
     if (strcmp(c->command, "run") != 0 && strcmp(c->command, "check") != 0 &&
-        strcmp(c->command, "info") != 0)
-        return PG_FAIL(err, PG_EINPUT, "unknown command '%s' (run, check or info)", c->command);
+        strcmp(c->command, "info") != 0 && strcmp(c->command, "settings") != 0)
+        return PG_FAIL(err, PG_EINPUT, "unknown command '%s' (run, check, info or settings)", c->command);
+    if (c->help || strcmp(c->command, "settings") == 0)
+        return PG_OK;
     if (!c->target)
         return PG_FAIL(err, PG_EINPUT, "%s: missing %s file", c->command,
                        strcmp(c->command, "info") == 0 ? "result" : "job");
@@ -137,6 +176,18 @@ static double work_of(const pg_job *job)
     return (double)job->n_points * (double)job->realizations * (double)job->n_steps;
 }
 
+/* The natural periods and damping the plan's first points see, in seconds where known. */
+static void print_point_dynamics(const pg_job *job, const pg_plan *plan, int p)
+{
+    const pg_plan_point *pp = &plan->pt[p];
+    char desc[400];
+    pg_job_describe_point(job, p, desc, sizeof desc);
+    printf("  point %d: %s\n", p, desc[0] ? desc : "(no sweep)");
+    printf("    model time tau = %.6g t; step h = %.4g tau; fastest rate x h = %.3g\n",
+           pp->model.time_scale, pp->h,
+           pp->h * (pp->model.max_rate > pp->ex.max_rate ? pp->model.max_rate : pp->ex.max_rate));
+}
+
 static int command_check(const cli *c, pg_error *err)
 {
     pg_job job;
@@ -145,32 +196,28 @@ static int command_check(const cli *c, pg_error *err)
         return err->code;
     int rc = pg_plan_build(&plan, &job, err);
     if (rc == PG_OK) {
-        printf("%s: job \"%s\", model %s (%s), integrator %s\n", c->target, job.name, job.model,
-               job.form, job.integrator);
-        printf("  design points: %d\n", job.n_points);
+        printf("%s: job \"%s\", model %s, excitation %s%s%s, integrator %s\n", c->target, job.name,
+               job.model, job.excitation_type->schema.name, job.envelope_type ? " with envelope " : "",
+               job.envelope_type ? job.envelope_type->schema.name : "", job.integrator);
+        printf("  design points: %d", job.n_points);
+        for (int a = 0; a < job.n_axes; ++a)
+            printf("%s%s (%d)", a ? " x " : " = ", job.axes[a].path, job.axes[a].count);
+        printf("\n");
         printf("  realizations per point: %ld, in %d blocks of up to %d\n", job.realizations,
                plan.n_blocks, job.block);
         printf("  steps: %ld of %g %s (%d output times)\n", job.n_steps, job.dt,
                job.units_si ? "s" : "tau", job.n_out);
-        printf("  work: %d items, %.4g realization-steps\n", (int)plan.n_items, work_of(&job));
-        /* what the results occupy: in the file, and held in memory until the run ends */
-        const double per_point = 8.0 * plan.n_obs *
-            (2.0 * job.n_out + (job.per_realization ? 2.0 * job.realizations : 0.0) +
-             (double)job.samples * job.n_out + 5.0);
-        const double blocks = 8.0 * plan.n_items *
-            (2.0 * plan.n_obs * job.n_out + 2.0 * plan.n_obs * job.block);
-        printf("  output: about %.3g MB; results in memory during the run: about %.3g MB over all ranks\n",
-               job.n_points * per_point / 1e6, (blocks + job.n_points * per_point) / 1e6);
-        for (int p = 0; p < job.n_points && p < 12; ++p) {
-            const pg_point *pt = &job.points[p];
-            printf("  point %d:", p);
-            if (pt->mode)
-                printf(" mode %d,", pt->mode);
-            printf(" %d outrigger(s) at", pt->n_outriggers);
-            for (int k = 0; k < pt->n_outriggers; ++k)
-                printf(" %g", pt->position[k]);
-            printf("\n");
-        }
+        printf("  work: %ld items, %.4g realization-steps\n", plan.n_items, work_of(&job));
+        /* what the results occupy: in the file, and held in memory per rank during the run
+         * (a point's statistics live only while its blocks are being merged) */
+        const double per_point = 8.0 * (plan.n_obs * (2.0 * job.n_out + (double)job.samples * job.n_out + 2.0) +
+                                        plan.layout.n_fields * ((job.per_realization ? job.realizations : 0.0) + 2.0));
+        const double in_memory = 8.0 * (plan.n_obs * 2.0 * job.n_out + plan.layout.n_fields * (double)job.realizations +
+                                        (double)job.samples * plan.n_obs * job.n_out);
+        printf("  output: about %.3g MB; statistics in memory per point in flight: about %.3g MB\n",
+               job.n_points * per_point / 1e6, in_memory / 1e6);
+        for (int p = 0; p < job.n_points && p < 12; ++p)
+            print_point_dynamics(&job, &plan, p);
         if (job.n_points > 12)
             printf("  ... %d more points\n", job.n_points - 12);
         pg_plan_free(&plan);
@@ -202,26 +249,43 @@ static int command_run(const cli *c, int rank, int size, pg_error *err)
     if (rc == PG_OK && !c->quiet && rank == 0)
         fprintf(stderr, "pagoda: %s: %d points x %ld realizations x %ld steps = %.3g realization-steps on %d rank(s)\n",
                 job.name, job.n_points, job.realizations, job.n_steps, work_of(&job), size);
-    pg_run_result res;
+    int threads = 1;
+#ifdef _OPENMP
+    threads = omp_get_max_threads();
+#endif
+    int *points = rc == PG_OK ? pg_calloc((size_t)job.n_points, sizeof *points, err) : NULL;
+    if (rc == PG_OK && !points)
+        rc = err->code;
+    for (int p = 0; points && p < job.n_points; ++p)
+        points[p] = p;
+    pg_h5_run *h5 = NULL;
     if (rc == PG_OK)
-        rc = pg_run_execute(&plan, MPI_COMM_WORLD, c->quiet, &stop_requested, &res, err);
+        rc = pg_h5_open_run(&h5, out, &job, &plan, threads, MPI_COMM_WORLD, err);
     if (rc == PG_OK) {
-        rc = pg_h5_write_run(out, &job, &plan, &res, MPI_COMM_WORLD, err);
-        long long diverged = 0, total = 0;
-        for (int p = 0; p < job.n_points; ++p)
-            if (res.owned[p])
-                diverged += job.realizations - res.point[p].n_valid;
-        if (PG_MPI(MPI_Reduce(&diverged, &total, 1, MPI_LONG_LONG, MPI_SUM, 0, MPI_COMM_WORLD), err) &&
+        pg_sink sink = {.ctx = h5, .point_done = pg_h5_point_done};
+        pg_run_info info;
+        rc = pg_run_points(&plan, points, job.n_points, MPI_COMM_WORLD, c->quiet, &stop_requested, &sink,
+                           &info, err);
+        pg_error close_err;
+        pg_error_clear(&close_err);
+        int crc = pg_h5_close_run(h5, rc == PG_OK, info.seconds, MPI_COMM_WORLD, rc == PG_OK ? err : &close_err);
+        if (rc == PG_OK)
+            rc = crc;
+        long long total = 0;
+        if (PG_MPI(MPI_Reduce(&info.diverged, &total, 1, MPI_LONG_LONG, MPI_SUM, 0, MPI_COMM_WORLD), err) &&
             rc == PG_OK)
             rc = err->code;
+        if (rc == PG_OK && !c->quiet && getenv("PAGODA_REPORT_MEMORY"))
+            fprintf(stderr, "pagoda: rank %d held at most %d point(s) in flight\n", rank,
+                    info.max_points_in_flight);
         if (rc == PG_OK && rank == 0 && !c->quiet) {
             fprintf(stderr, "pagoda: wrote %s: %d points, %lld of %.0f realizations diverged and were left out\n",
                     out, job.n_points, total, (double)job.n_points * job.realizations);
             fprintf(stderr, "pagoda: %.1f s on %d rank(s) x %d thread(s), %.3g realization-steps/s\n",
-                    res.seconds, size, res.threads, work_of(&job) / res.seconds);
+                    info.seconds, size, info.threads, work_of(&job) / info.seconds);
         }
-        pg_run_result_free(&res);
     }
+    free(points);
     pg_plan_free(&plan);
     pg_job_free(&job);
     return rc;
@@ -233,7 +297,7 @@ int main(int argc, char **argv)
     pg_error_clear(&err);
     if (argc >= 2 && (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0 ||
                       strcmp(argv[1], "help") == 0)) {
-        usage(stdout);
+        usage(stdout, argc >= 3 ? argv[2] : NULL);
         return 0;
     }
     if (argc >= 2 && strcmp(argv[1], "--version") == 0) {
@@ -242,7 +306,13 @@ int main(int argc, char **argv)
     }
     cli c;
     int rc = parse_cli(argc, argv, &c, &err);
-    if (rc == PG_OK && strcmp(c.command, "check") == 0) {
+    if (rc == PG_OK && c.help) {
+        usage(stdout, c.command);
+        return 0;
+    }
+    if (rc == PG_OK && strcmp(c.command, "settings") == 0) {
+        rc = c.markdown ? pg_settings_markdown(stdout, &err) : pg_settings_print(stdout, c.target, &err);
+    } else if (rc == PG_OK && strcmp(c.command, "check") == 0) {
         rc = command_check(&c, &err);
     } else if (rc == PG_OK && strcmp(c.command, "info") == 0) {
         rc = pg_h5_info(c.target, stdout, &err);
@@ -269,7 +339,7 @@ int main(int argc, char **argv)
         MPI_Finalize();
         return rc;
     } else if (rc == PG_OK) {
-        rc = PG_FAIL(&err, PG_EINPUT, "unknown command '%s' (run, check or info)", c.command);
+        rc = PG_FAIL(&err, PG_EINPUT, "unknown command '%s' (run, check, info or settings)", c.command);
     }
     if (rc != PG_OK)
         pg_error_print(&err);

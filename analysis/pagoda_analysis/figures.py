@@ -23,7 +23,9 @@ from .points import (
     configuration_of,
     configurations,
     mode_label,
+    mode_values,
     modes,
+    position_matrix,
     single_outrigger_points,
 )
 
@@ -48,12 +50,12 @@ def position_sweep_figure(res: PagodaResults, obs: str) -> Figure:
     avail = availability(res, obs, points)
     best = best_positions(res, obs)
     panel_modes = modes(res, points)
-    width = _bar_width(res.position[points, 0])
+    width = _bar_width(position_matrix(res)[points, 0])
 
     fig = Figure(figsize=(7.5, 1.4 + 2.4 * len(panel_modes)), layout="constrained")
     axes = fig.subplots(len(panel_modes), 1, sharex=True, squeeze=False)[:, 0]
     for ax, mode in zip(axes, panel_modes):
-        in_mode = res.mode[points] == mode
+        in_mode = mode_values(res)[points] == mode
         _draw_sweep_panel(ax, res, observable, points[in_mode], avail.usable[in_mode],
                           width, best.get(mode))
         ax.set_title(_sweep_panel_title(mode, best.get(mode)), fontsize=10)
@@ -101,13 +103,13 @@ def _draw_sweep_panel(ax, res: PagodaResults, observable: Observable, points: np
     """Bars with error bars for the usable points of one mode, hatched slots
     for the missing ones, and the best bar coloured and annotated."""
     shown = points[usable]
-    x = res.position[shown, 0]
+    x = position_matrix(res)[shown, 0]
     height = observable.mean_peak[shown]
     colors = [_BEST_COLOR if best is not None and p == best.point else _BAR_COLOR
               for p in shown]
     ax.bar(x, height, width=width, yerr=observable.mean_peak_se[shown], color=colors,
            ecolor="black", capsize=2, label="mean peak ± se")
-    _mark_missing(ax, res.position[points[~usable], 0], width)
+    _mark_missing(ax, position_matrix(res)[points[~usable], 0], width)
     if best is not None:
         ax.annotate(f"best {best.position:.3g}", xy=(best.position, best.mean_peak
                                                      + best.mean_peak_se),
@@ -173,7 +175,7 @@ def _point_for(res: PagodaResults, config_of: np.ndarray, config: int,
                mode: int) -> Optional[int]:
     """The point with this configuration and mode, or None if the sweep has none
     (a repeated point would be identical, so the first one stands for all)."""
-    match = np.flatnonzero((config_of == config) & (res.mode == mode))
+    match = np.flatnonzero((config_of == config) & (mode_values(res) == mode))
     return int(match[0]) if match.size else None
 
 

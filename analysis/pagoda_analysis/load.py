@@ -17,20 +17,14 @@ import numpy as np
 
 #: Schema versions this package knows how to read. A tuple, so it cannot be
 #: changed at run time; add a version here only after checking the schema diff.
-SUPPORTED_SCHEMA_VERSIONS = (1,)
+SUPPORTED_SCHEMA_VERSIONS = (2,)
 
-#: Datasets every /results/<obs> group has in schema 1. `peak` and
-#: `time_rms` are optional (output.per_realization) and read separately.
-_REQUIRED_OBS_DATASETS = (
-    "mean_peak",
-    "mean_peak_se",
-    "peak_rms",
-    "t_peak_rms",
-    "mean_time_rms",
-    "rms",
-    "mean",
-)
-_OPTIONAL_OBS_DATASETS = ("peak", "time_rms")
+#: Datasets every /results/<obs> group has in schema 2: the ensemble statistics.
+_ENSEMBLE_DATASETS = ("peak_rms", "t_peak_rms", "rms", "mean")
+#: The per-realization reducers the engine declares (core/stats.c). Each one an
+#: observable has gives mean_<name> and mean_<name>_se [P], and <name> [P][R]
+#: when the run kept per-realization values (output.per_realization).
+REDUCERS = ("peak", "t_peak", "time_rms", "time_mean", "final", "integral")
 
 
 class PagodaFileError(Exception):
@@ -41,35 +35,69 @@ class PagodaFileError(Exception):
 
 @dataclass(frozen=True)
 class Observable:
-    """Ensemble statistics of one observable, /results/<obs>."""
+    """Statistics of one observable, /results/<obs>: the ensemble statistics, and
+    per reducer it declares the mean over realizations with its standard error
+    (`means`, `mean_ses`) and the per-realization values (`values`, when kept)."""
 
     name: str
     units: str
     description: str
-    mean_peak: np.ndarray
-    mean_peak_se: np.ndarray
     peak_rms: np.ndarray
     t_peak_rms: np.ndarray
-    mean_time_rms: np.ndarray
     rms: np.ndarray
     mean: np.ndarray
-    peak: Optional[np.ndarray] = None
-    time_rms: Optional[np.ndarray] = None
+    means: dict = field(default_factory=dict)
+    mean_ses: dict = field(default_factory=dict)
+    values: dict = field(default_factory=dict)
+    source: str = ""
+
+    @property
+    def reducers(self) -> tuple:
+        """The reducers this observable has, in the engine's order."""
+        return tuple(r for r in REDUCERS if r in self.means)
+
+    # The statistics every structural response has, by their schema names.
+    @property
+    def mean_peak(self) -> np.ndarray:
+        return self._mean("peak")
+
+    @property
+    def mean_peak_se(self) -> np.ndarray:
+        return self.mean_ses["peak"]
+
+    @property
+    def mean_time_rms(self) -> np.ndarray:
+        return self._mean("time_rms")
+
+    @property
+    def peak(self) -> Optional[np.ndarray]:
+        return self.values.get("peak")
+
+    @property
+    def time_rms(self) -> Optional[np.ndarray]:
+        return self.values.get("time_rms")
+
+    def _mean(self, reducer: str) -> np.ndarray:
+        if reducer not in self.means:
+            raise PagodaFileError(f"{self.source}: missing dataset /results/{self.name}/mean_{reducer}"
+                                  f" (observable {self.name} has no reducer '{reducer}')")
+        return self.means[reducer]
 
 
 @dataclass(frozen=True)
 class PagodaResults:
     """The content of one pagoda result file that the analysis uses.
 
-    `position` keeps the schema's NaN padding; use `positions_of(p)` for the
-    actual outriggers of a point.
+    `axes` maps each swept setting's path (e.g. "model.C_d") to its value
+    at every point, in the job's order of axes; array settings keep the
+    schema's NaN padding. `grouping` names the axes whose points answer
+    different questions (rankings are made within equal values of them).
     """
 
     path: str
     attrs: dict
-    position: np.ndarray
-    n_outriggers: np.ndarray
-    mode: np.ndarray
+    axes: dict
+    grouping: tuple
     complete: np.ndarray
     time: np.ndarray
     time_units: str
@@ -82,17 +110,24 @@ class PagodaResults:
     @property
     def n_points(self) -> int:
         """P, the number of design points."""
-        return int(self.n_outriggers.shape[0])
+        return int(self.complete.shape[0])
 
     @property
     def schema_version(self) -> int:
         """The file's schema version (already checked to be supported)."""
         return int(self.attrs["schema_version"])
 
-    def positions_of(self, point: int) -> tuple:
-        """The outrigger positions x_i/L of one point, without the NaN padding."""
-        n = int(self.n_outriggers[point])
-        return tuple(float(x) for x in self.position[point, :n])
+    def axis(self, path: str, default=None):
+        """The values of one swept setting, or `default` when it was not swept."""
+        return self.axes.get(path, default)
+
+    def groups(self) -> list:
+        """Lists of point indices that agree on every grouping axis, in order."""
+        keys = {}
+        for p in range(self.n_points):
+            key = tuple(_hashable(self.axes[a][p]) for a in self.grouping)
+            keys.setdefault(key, []).append(p)
+        return list(keys.values())
 
     def observable(self, name: str) -> Observable:
         """One observable, with an error naming the available ones if absent."""
@@ -121,10 +156,8 @@ def load(path: str | os.PathLike) -> PagodaResults:
 
 def _read_contents(path: str, h5: h5py.File, attrs: dict) -> PagodaResults:
     """Read the groups once the schema version is known to be readable."""
-    design = {
-        name: _dataset(path, h5, f"/design/{name}")
-        for name in ("position", "n_outriggers", "mode", "complete")
-    }
+    complete = _dataset(path, h5, "/design/complete")
+    axes, grouping = _read_axes(path, h5)
     time = _dataset(path, h5, "/time")
     results = {
         name: _read_observable(path, h5, name)
@@ -133,10 +166,9 @@ def _read_contents(path: str, h5: h5py.File, attrs: dict) -> PagodaResults:
     loaded = PagodaResults(
         path=path,
         attrs=attrs,
-        position=np.atleast_2d(design["position"].astype(float)),
-        n_outriggers=design["n_outriggers"].astype(int),
-        mode=design["mode"].astype(int),
-        complete=design["complete"].astype(bool),
+        axes=axes,
+        grouping=grouping,
+        complete=complete.astype(bool),
         time=time.astype(float),
         time_units=_decode(h5["/time"].attrs.get("units", "")),
         coefficients=_read_group(h5, "/coefficients"),
@@ -147,6 +179,33 @@ def _read_contents(path: str, h5: h5py.File, attrs: dict) -> PagodaResults:
     )
     _check_shapes(loaded)
     return loaded
+
+
+def _hashable(value):
+    """A design value as a dict key (array settings become tuples)."""
+    if isinstance(value, np.ndarray):
+        return tuple(value.tolist())
+    return value
+
+
+def _read_axes(path: str, h5: h5py.File) -> tuple:
+    """/design/<setting path> datasets, in the job's order (attr axis_index)."""
+    group = h5.get("/design")
+    if not isinstance(group, h5py.Group):
+        raise PagodaFileError(f"{path}: missing group /design")
+    found = []
+    for name, obj in group.items():
+        if name == "complete" or not isinstance(obj, h5py.Dataset):
+            continue
+        values = obj[()]
+        if values.dtype.kind in "OSU":
+            values = np.array([_decode(v) for v in values], dtype=object)
+        found.append((int(_decode(obj.attrs.get("axis_index", len(found)))), name, values,
+                      bool(_decode(obj.attrs.get("grouping", 0)))))
+    found.sort(key=lambda item: item[0])
+    axes = {name: values for _, name, values, _ in found}
+    grouping = tuple(name for _, name, _, is_grouping in found if is_grouping)
+    return axes, grouping
 
 
 def _decode(value):
@@ -199,18 +258,27 @@ def _observable_names(path: str, h5: h5py.File) -> list:
 
 
 def _read_observable(path: str, h5: h5py.File, name: str) -> Observable:
-    """One /results/<obs> group; optional per-realization arrays become None."""
+    """One /results/<obs> group: ensemble datasets, then whatever reducers it has."""
     group = h5[f"/results/{name}"]
-    required = {key: _dataset(path, h5, f"/results/{name}/{key}").astype(float)
-                for key in _REQUIRED_OBS_DATASETS}
-    optional = {key: np.asarray(group[key][()], dtype=float) if key in group else None
-                for key in _OPTIONAL_OBS_DATASETS}
+    ensemble = {key: _dataset(path, h5, f"/results/{name}/{key}").astype(float)
+                for key in _ENSEMBLE_DATASETS}
+    means, ses, values = {}, {}, {}
+    for reducer in REDUCERS:
+        if f"mean_{reducer}" not in group:
+            continue
+        means[reducer] = _dataset(path, h5, f"/results/{name}/mean_{reducer}").astype(float)
+        ses[reducer] = _dataset(path, h5, f"/results/{name}/mean_{reducer}_se").astype(float)
+        if reducer in group:
+            values[reducer] = np.asarray(group[reducer][()], dtype=float)
     return Observable(
         name=name,
         units=str(_decode(group.attrs.get("units", ""))),
         description=str(_decode(group.attrs.get("description", ""))),
-        **required,
-        **optional,
+        means=means,
+        mean_ses=ses,
+        values=values,
+        source=path,
+        **ensemble,
     )
 
 
@@ -227,23 +295,24 @@ def _read_group(h5: h5py.File, name: str) -> dict:
 def _check_shapes(res: PagodaResults) -> None:
     """Catch a writer that disagrees with the schema on array shapes here,
     with a message naming the dataset, instead of as an IndexError in a plot."""
-    if res.n_outriggers.ndim != 1 or res.time.ndim != 1:
-        raise PagodaFileError(f"{res.path}: /design/n_outriggers and /time must be 1-D")
+    if res.complete.ndim != 1 or res.time.ndim != 1:
+        raise PagodaFileError(f"{res.path}: /design/complete and /time must be 1-D")
     n_points, n_times = res.n_points, res.time.shape[0]
-    expected = {
-        "/design/position": (res.position.shape[0],),
-        "/design/mode": res.mode.shape,
-        "/design/complete": res.complete.shape,
-        "/results/n_valid": res.n_valid.shape,
-        "/results/diverged": res.diverged.shape,
-    }
+    expected = {f"/design/{name}": values.shape for name, values in res.axes.items()}
+    expected["/results/n_valid"] = res.n_valid.shape
+    expected["/results/diverged"] = res.diverged.shape
     for obs in res.results.values():
-        for key in _REQUIRED_OBS_DATASETS:
+        for key in ("peak_rms", "t_peak_rms"):
             expected[f"/results/{obs.name}/{key}"] = getattr(obs, key).shape
+        for reducer, mean in obs.means.items():
+            expected[f"/results/{obs.name}/mean_{reducer}"] = mean.shape
+            expected[f"/results/{obs.name}/mean_{reducer}_se"] = obs.mean_ses[reducer].shape
+        for reducer, values in obs.values.items():
+            expected[f"/results/{obs.name}/{reducer}"] = values.shape
     for name, shape in expected.items():
         if shape[:1] != (n_points,):
             raise PagodaFileError(
-                f"{res.path}: {name} has shape {shape} but /design/n_outriggers "
+                f"{res.path}: {name} has shape {shape} but /design/complete "
                 f"has {n_points} points"
             )
     for obs in res.results.values():
@@ -254,7 +323,3 @@ def _check_shapes(res: PagodaResults) -> None:
                     f"{res.path}: /results/{obs.name}/{key} has shape {shape}, "
                     f"expected ({n_points}, {n_times})"
                 )
-    if np.any(res.n_outriggers > res.position.shape[1]) or np.any(res.n_outriggers < 0):
-        raise PagodaFileError(
-            f"{res.path}: /design/n_outriggers exceeds the columns of /design/position"
-        )

@@ -7,9 +7,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Optional, Sequence
 
+import re
+
 import numpy as np
 
 from .load import PagodaFileError, PagodaResults
+
+#: The eb_outrigger settings these figures are about (/design/<path>).
+POSITIONS_AXIS = "model.positions"
+MODE_AXIS = "model.mode"
 
 #: Observables tried, in order, when the user names none: the modal coordinate
 #: of the single-mode form, then that of the first mode of the coupled form.
@@ -80,15 +86,59 @@ def availability(res: PagodaResults, obs: str,
                         incomplete=incomplete, nan_stats=nan_stats)
 
 
+def position_matrix(res: PagodaResults) -> np.ndarray:
+    """[P][Nmax] outrigger positions x_i/L, NaN-padded; from the sweep axis, or
+    the job's fixed model.positions when they were not swept."""
+    swept = res.axis(POSITIONS_AXIS)
+    if swept is not None:
+        return np.atleast_2d(np.asarray(swept, dtype=float).reshape(res.n_points, -1))
+    fixed = _job_setting(res, "positions")
+    values = [float(v) for v in re.findall(r"[-+0-9.eE]+", fixed or "")] or [np.nan]
+    return np.tile(np.array(values), (res.n_points, 1))
+
+
+def outrigger_counts(res: PagodaResults) -> np.ndarray:
+    """Outriggers at each point (the non-NaN positions)."""
+    return np.count_nonzero(np.isfinite(position_matrix(res)), axis=1)
+
+
+def positions_of(res: PagodaResults, point: int) -> tuple:
+    """The outrigger positions x_i/L of one point, without the NaN padding."""
+    row = position_matrix(res)[point]
+    return tuple(float(x) for x in row[np.isfinite(row)])
+
+
+def mode_values(res: PagodaResults) -> np.ndarray:
+    """The analysed mode of each point; 0 for the coupled form (all modes)."""
+    swept = res.axis(MODE_AXIS)
+    if swept is not None:
+        return np.asarray(swept, dtype=int)
+    if "theta" not in res.results:
+        return np.zeros(res.n_points, dtype=int)
+    fixed = _job_setting(res, "mode")
+    return np.full(res.n_points, int(fixed) if fixed and fixed.strip().isdigit() else 1, dtype=int)
+
+
+def _job_setting(res: PagodaResults, key: str) -> Optional[str]:
+    """A model setting's text in the job as run (root attribute job_text)."""
+    text = str(res.attrs.get("job_text", ""))
+    model = re.search(r"model\s*[:=]\s*\{(.*?)\n\s*\}\s*;", text, re.S)
+    if not model:
+        return None
+    hit = re.search(rf"(?m)^\s*{key}\s*=\s*(.*?)\s*;", model.group(1))
+    return hit.group(1) if hit else None
+
+
 def single_outrigger_points(res: PagodaResults) -> np.ndarray:
     """Indices of the points with exactly one outrigger: a position sweep is
     only meaningful along a single x/L axis."""
-    return np.flatnonzero(res.n_outriggers == 1)
+    return np.flatnonzero(outrigger_counts(res) == 1)
 
 
 def modes(res: PagodaResults, points: Optional[Sequence[int]] = None) -> list:
     """The distinct modes of the given points, ascending."""
-    selected = res.mode if points is None else res.mode[np.asarray(points, dtype=int)]
+    all_modes = mode_values(res)
+    selected = all_modes if points is None else all_modes[np.asarray(points, dtype=int)]
     return sorted(int(m) for m in np.unique(selected))
 
 
@@ -109,13 +159,13 @@ def best_positions(res: PagodaResults, obs: str) -> dict:
     usable = availability(res, obs, selection).usable
     best = {}
     for mode in modes(res, selection):
-        candidates = selection[usable & (res.mode[selection] == mode)]
+        candidates = selection[usable & (mode_values(res)[selection] == mode)]
         if candidates.size == 0:
             continue
         point = int(candidates[np.argmin(observable.mean_peak[candidates])])
         best[mode] = BestPoint(
             point=point,
-            position=float(res.position[point, 0]),
+            position=float(position_matrix(res)[point, 0]),
             mean_peak=float(observable.mean_peak[point]),
             mean_peak_se=float(observable.mean_peak_se[point]),
         )
@@ -127,7 +177,7 @@ def configurations(res: PagodaResults) -> list:
     first appear in the sweep (so the figure follows the job file's order)."""
     seen = []
     for point in range(res.n_points):
-        layout = res.positions_of(point)
+        layout = positions_of(res, point)
         if layout not in seen:
             seen.append(layout)
     return seen
@@ -135,7 +185,7 @@ def configurations(res: PagodaResults) -> list:
 
 def configuration_of(res: PagodaResults, configs: Sequence[tuple]) -> np.ndarray:
     """For every point, the index of its layout in `configs`."""
-    return np.array([configs.index(res.positions_of(p)) for p in range(res.n_points)],
+    return np.array([configs.index(positions_of(res, p)) for p in range(res.n_points)],
                     dtype=int)
 
 

@@ -4,7 +4,7 @@ terminal or a job log without drawing anything."""
 from __future__ import annotations
 
 from .load import PagodaResults
-from .points import availability, format_positions
+from .points import availability, format_positions, mode_values, positions_of
 
 
 def summary_text(res: PagodaResults, obs: str) -> str:
@@ -14,7 +14,7 @@ def summary_text(res: PagodaResults, obs: str) -> str:
     leftover zero in an unfinished point is never printed as a result.
     """
     avail = availability(res, obs)
-    positions = [format_positions(res.positions_of(p)) for p in range(res.n_points)]
+    positions = [format_positions(positions_of(res, p)) for p in range(res.n_points)]
     width = max(len("positions"), *(len(text) for text in positions))
     rows = [_header(res, obs), _column_titles(width)]
     for point in range(res.n_points):
@@ -49,7 +49,7 @@ def _row(res: PagodaResults, obs: str, point: int, positions: str, usable: bool)
     """One point; statistics only when the point is usable (mode 0 is the
     coupled form, all modes at once)."""
     observable = res.observable(obs)
-    lead = f"{point:>5}  {positions}  {int(res.mode[point]):>4}  "
+    lead = f"{point:>5}  {positions}  {int(mode_values(res)[point]):>4}  "
     if not res.complete[point]:
         return lead + f"{'incomplete':>24}"
     diverged = f"{int(res.diverged[point]):>8}"

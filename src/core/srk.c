@@ -73,9 +73,9 @@ void pg_srk_step(const pg_srk_table *tab, const pg_sde *sde, double t, double h,
         if (noisy && tab->q[s] != 0.0) {
             const double scale = sqrt(tab->q[s] * h);
             for (int e = 0; e < sde->n_entries; ++e) {
-                double *restrict ki = ks + (size_t)sde->row[e] * stride;
-                const double *restrict ze = z + (size_t)(s * sde->n_noise + sde->noise[e]) * stride;
-                const double g = sde->gain[e] * scale;
+                double *restrict ki = ks + (size_t)sde->entry[e].row * stride;
+                const double *restrict ze = z + (size_t)(s * sde->n_noise + sde->entry[e].noise) * stride;
+                const double g = sde->entry[e].gain * scale;
                 for (int l = 0; l < lanes; ++l)
                     ki[l] += g * ze[l];
             }

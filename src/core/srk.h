@@ -11,7 +11,6 @@
 #include "core/error.h"
 
 #define PG_SRK_MAX_STAGES 4
-#define PG_SDE_MAX_NOISE_ENTRIES 8
 
 typedef struct pg_srk_table {
     const char *name;
@@ -27,6 +26,14 @@ typedef struct pg_srk_table {
 double pg_srk_node(const pg_srk_table *tab, int stage);
 
 const pg_srk_table *pg_srk_table_find(const char *name);
+/* The i-th table, or NULL past the last. */
+const pg_srk_table *pg_srk_table_at(int i);
+
+typedef struct pg_noise_entry {
+    int row;      /* state row the noise enters */
+    int noise;    /* which independent noise source */
+    double gain;  /* including sqrt of the source's intensity */
+} pg_noise_entry;
 
 /* f for all lanes: dx[i*stride + l] = f_i(t, x[.. + l]). */
 typedef void (*pg_drift_fn)(const void *ctx, double t, const double *x, double *dx,
@@ -38,11 +45,10 @@ typedef struct pg_sde {
     pg_drift_fn drift;
     const void *ctx;
     /* Additive noise as a sparse constant gain: entry e adds
-     * gain[e] * sqrt(q_i h) * z_i[noise[e]] to state row[e]; gain[e] includes sqrt(Q). */
+     * entry[e].gain * sqrt(q_i h) * z_i[entry[e].noise] to state entry[e].row; the gain
+     * includes sqrt(Q). The entries belong to whoever built the SDE. */
     int n_entries;
-    int row[PG_SDE_MAX_NOISE_ENTRIES];
-    int noise[PG_SDE_MAX_NOISE_ENTRIES];
-    double gain[PG_SDE_MAX_NOISE_ENTRIES];
+    const pg_noise_entry *entry;
 } pg_sde;
 
 typedef struct pg_srk_work {

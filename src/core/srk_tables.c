@@ -48,3 +48,11 @@ const pg_srk_table *pg_srk_table_find(const char *name)
             return all_tables[i];
     return NULL;
 }
+
+const pg_srk_table *pg_srk_table_at(int i)
+{
+    for (int k = 0; all_tables[k]; ++k)
+        if (k == i)
+            return all_tables[k];
+    return NULL;
+}

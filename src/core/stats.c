@@ -4,39 +4,93 @@
 
 #include "core/stats.h"
 
-size_t pg_block_stats_size(int n_obs, int n_out, int lanes, int n_samples)
+static const pg_reducer_info reducers[PG_REDUCE_COUNT] = {
+    [PG_REDUCE_PEAK] = {"peak", "max over time of |y| per realization"},
+    [PG_REDUCE_T_PEAK] = {"t_peak", "time at which |y| is largest, per realization"},
+    [PG_REDUCE_TIME_RMS] = {"time_rms", "root mean square of y over the time steps, per realization"},
+    [PG_REDUCE_TIME_MEAN] = {"time_mean", "mean of y over the time steps, per realization"},
+    [PG_REDUCE_FINAL] = {"final", "y at the end of the run, per realization"},
+    [PG_REDUCE_INTEGRAL] = {"integral", "integral of y over the run (trapezoidal), per realization"},
+};
+
+const pg_reducer_info *pg_reducer_info_of(pg_reducer r)
 {
-    return PG_BLOCK_HEADER + 2 * (size_t)n_obs * n_out + 2 * (size_t)n_obs * lanes +
+    return r >= 0 && r < PG_REDUCE_COUNT ? &reducers[r] : NULL;
+}
+
+int pg_stats_layout_init(pg_stats_layout *lay, int n_obs, const unsigned *masks, int n_out,
+                         pg_error *err)
+{
+    memset(lay, 0, sizeof *lay);
+    lay->n_obs = n_obs;
+    lay->n_out = n_out;
+    int n = 0;
+    for (int k = 0; k < n_obs; ++k)
+        for (int r = 0; r < PG_REDUCE_COUNT; ++r)
+            n += (masks[k] & PG_REDUCE_BIT(r)) != 0;
+    lay->field_obs = pg_calloc((size_t)(n > 0 ? n : 1), sizeof(int), err);
+    lay->field_red = lay->field_obs ? pg_calloc((size_t)(n > 0 ? n : 1), sizeof(int), err) : NULL;
+    if (!lay->field_red) {
+        pg_stats_layout_free(lay);
+        return PG_ERUNTIME;
+    }
+    for (int k = 0; k < n_obs; ++k)
+        for (int r = 0; r < PG_REDUCE_COUNT; ++r)
+            if (masks[k] & PG_REDUCE_BIT(r)) {
+                lay->field_obs[lay->n_fields] = k;
+                lay->field_red[lay->n_fields] = r;
+                ++lay->n_fields;
+            }
+    return PG_OK;
+}
+
+void pg_stats_layout_free(pg_stats_layout *lay)
+{
+    free(lay->field_obs);
+    free(lay->field_red);
+    memset(lay, 0, sizeof *lay);
+}
+
+int pg_stats_layout_field(const pg_stats_layout *lay, int obs, pg_reducer r)
+{
+    for (int f = 0; f < lay->n_fields; ++f)
+        if (lay->field_obs[f] == obs && lay->field_red[f] == (int)r)
+            return f;
+    return -1;
+}
+
+size_t pg_block_stats_size(int n_obs, int n_out, int n_fields, int lanes, int n_samples)
+{
+    return PG_BLOCK_HEADER + 2 * (size_t)n_obs * n_out + (size_t)n_fields * lanes +
            (size_t)n_samples * n_obs * n_out;
 }
 
 static void attach(pg_block_stats *b)
 {
-    const size_t field = (size_t)b->n_obs * b->n_out, lane_field = (size_t)b->n_obs * b->lanes;
+    const size_t field = (size_t)b->n_obs * b->n_out;
     b->sum = b->buf + PG_BLOCK_HEADER;
     b->sumsq = b->sum + field;
-    b->peak = b->sumsq + field;
-    b->time_rms = b->peak + lane_field;
-    b->samples = b->time_rms + lane_field;
+    b->lane = b->sumsq + field;
+    b->samples = b->lane + (size_t)b->n_fields * b->lanes;
 }
 
 static void write_header(pg_block_stats *b)
 {
     double *h = b->buf;
     h[0] = b->point; h[1] = b->block; h[2] = b->lanes; h[3] = b->n_valid;
-    h[4] = b->n_samples; h[5] = b->n_obs; h[6] = b->n_out; h[7] = 0.0;
+    h[4] = b->n_samples; h[5] = b->n_obs; h[6] = b->n_out; h[7] = b->n_fields;
 }
 
 int pg_block_stats_alloc(pg_block_stats *b, int point, int block, int lanes, int n_obs, int n_out,
-                         int n_samples, pg_error *err)
+                         int n_fields, int n_samples, pg_error *err)
 {
     memset(b, 0, sizeof *b);
-    b->buf_len = pg_block_stats_size(n_obs, n_out, lanes, n_samples);
+    b->buf_len = pg_block_stats_size(n_obs, n_out, n_fields, lanes, n_samples);
     b->buf = pg_calloc(b->buf_len, sizeof(double), err);
     if (!b->buf)
         return err->code;
     b->point = point; b->block = block; b->lanes = lanes;
-    b->n_obs = n_obs; b->n_out = n_out; b->n_samples = n_samples;
+    b->n_obs = n_obs; b->n_out = n_out; b->n_fields = n_fields; b->n_samples = n_samples;
     attach(b);
     write_header(b);
     return PG_OK;
@@ -51,8 +105,8 @@ int pg_block_stats_adopt(pg_block_stats *b, double *buf, size_t len, pg_error *e
     b->buf_len = len;
     b->point = (int)buf[0]; b->block = (int)buf[1]; b->lanes = (int)buf[2];
     b->n_valid = (int)buf[3]; b->n_samples = (int)buf[4];
-    b->n_obs = (int)buf[5]; b->n_out = (int)buf[6];
-    if (pg_block_stats_size(b->n_obs, b->n_out, b->lanes, b->n_samples) != len)
+    b->n_obs = (int)buf[5]; b->n_out = (int)buf[6]; b->n_fields = (int)buf[7];
+    if (pg_block_stats_size(b->n_obs, b->n_out, b->n_fields, b->lanes, b->n_samples) != len)
         return PG_FAIL(err, PG_ERUNTIME, "block message of %zu doubles does not match its header", len);
     attach(b);
     return PG_OK;
@@ -70,18 +124,17 @@ void pg_block_stats_free(pg_block_stats *b)
     b->buf = NULL;
 }
 
-int pg_point_stats_init(pg_point_stats *s, int n_obs, int n_out, long realizations, int n_samples,
-                        pg_error *err)
+int pg_point_stats_init(pg_point_stats *s, int n_obs, int n_out, int n_fields, long realizations,
+                        int n_samples, pg_error *err)
 {
     memset(s, 0, sizeof *s);
-    s->n_obs = n_obs; s->n_out = n_out; s->n_samples = n_samples;
+    s->n_obs = n_obs; s->n_out = n_out; s->n_fields = n_fields; s->n_samples = n_samples;
     s->realizations = realizations;
-    const size_t field = (size_t)n_obs * n_out, lane_field = (size_t)n_obs * realizations;
-    s->sum = pg_calloc(field, sizeof(double), err);
-    s->sumsq = s->sum ? pg_calloc(field, sizeof(double), err) : NULL;
-    s->peak = s->sumsq ? pg_calloc(lane_field, sizeof(double), err) : NULL;
-    s->time_rms = s->peak ? pg_calloc(lane_field, sizeof(double), err) : NULL;
-    s->samples = s->time_rms ? pg_calloc((size_t)n_samples * field, sizeof(double), err) : NULL;
+    const size_t field = (size_t)n_obs * n_out;
+    s->sum = pg_calloc(field ? field : 1, sizeof(double), err);
+    s->sumsq = s->sum ? pg_calloc(field ? field : 1, sizeof(double), err) : NULL;
+    s->lane = s->sumsq ? pg_calloc((size_t)(n_fields > 0 ? n_fields : 1) * realizations, sizeof(double), err) : NULL;
+    s->samples = s->lane ? pg_calloc((size_t)n_samples * field + 1, sizeof(double), err) : NULL;
     if (!s->samples) {
         pg_point_stats_free(s);
         return PG_ERUNTIME;
@@ -91,7 +144,7 @@ int pg_point_stats_init(pg_point_stats *s, int n_obs, int n_out, long realizatio
 
 void pg_point_stats_free(pg_point_stats *s)
 {
-    free(s->sum); free(s->sumsq); free(s->peak); free(s->time_rms); free(s->samples);
+    free(s->sum); free(s->sumsq); free(s->lane); free(s->samples);
     memset(s, 0, sizeof *s);
 }
 
@@ -102,46 +155,47 @@ void pg_point_stats_add(pg_point_stats *s, const pg_block_stats *b, long r0)
         s->sum[i] += b->sum[i];
         s->sumsq[i] += b->sumsq[i];
     }
-    for (int k = 0; k < s->n_obs; ++k)
-        for (int l = 0; l < b->lanes; ++l) {
-            s->peak[k * s->realizations + r0 + l] = b->peak[k * b->lanes + l];
-            s->time_rms[k * s->realizations + r0 + l] = b->time_rms[k * b->lanes + l];
-        }
+    for (int f = 0; f < s->n_fields; ++f)
+        memcpy(s->lane + (size_t)f * s->realizations + r0, b->lane + (size_t)f * b->lanes,
+               (size_t)b->lanes * sizeof(double));
     for (int j = 0; j < b->n_samples; ++j)
         memcpy(s->samples + (size_t)(r0 + j) * field, b->samples + (size_t)j * field,
                field * sizeof(double));
     s->n_valid += b->n_valid;
+    s->next_block = b->block + 1;
 }
 
-void pg_point_stats_summary(const pg_point_stats *s, int k, double *rms, double *mean,
-                            pg_obs_summary *out)
+void pg_point_stats_ensemble(const pg_point_stats *s, int k, double *rms, double *mean,
+                             double *peak_rms, int *i_peak_rms)
 {
     const double n = (double)s->n_valid;
-    out->peak_rms = NAN;
-    out->i_peak_rms = -1;
+    *peak_rms = NAN;
+    *i_peak_rms = -1;
     for (int t = 0; t < s->n_out; ++t) {
         const size_t i = (size_t)k * s->n_out + t;
         rms[t] = n > 0 ? sqrt(s->sumsq[i] / n) : NAN;
         mean[t] = n > 0 ? s->sum[i] / n : NAN;
-        if (n > 0 && (out->i_peak_rms < 0 || rms[t] > out->peak_rms)) {
-            out->peak_rms = rms[t];
-            out->i_peak_rms = t;
+        if (n > 0 && (*i_peak_rms < 0 || rms[t] > *peak_rms)) {
+            *peak_rms = rms[t];
+            *i_peak_rms = t;
         }
     }
-    /* two-pass mean and variance over the valid realizations, in realization order */
-    double sp = 0.0, st = 0.0;
-    const double *peak = s->peak + (size_t)k * s->realizations;
-    const double *trms = s->time_rms + (size_t)k * s->realizations;
+}
+
+void pg_point_stats_field_mean(const pg_point_stats *s, int f, double *mean, double *se)
+{
+    const double *v = s->lane + (size_t)f * s->realizations;
+    double sum = 0.0;
+    long n = 0;
     for (long r = 0; r < s->realizations; ++r)
-        if (!isnan(peak[r])) {
-            sp += peak[r];
-            st += trms[r];
+        if (!isnan(v[r])) {
+            sum += v[r];
+            ++n;
         }
-    out->mean_peak = n > 0 ? sp / n : NAN;
-    out->mean_time_rms = n > 0 ? st / n : NAN;
+    *mean = n > 0 ? sum / (double)n : NAN;
     double ss = 0.0;
     for (long r = 0; r < s->realizations; ++r)
-        if (!isnan(peak[r]))
-            ss += (peak[r] - out->mean_peak) * (peak[r] - out->mean_peak);
-    out->mean_peak_se = n > 1 ? sqrt(ss / (n - 1.0) / n) : NAN;
+        if (!isnan(v[r]))
+            ss += (v[r] - *mean) * (v[r] - *mean);
+    *se = n > 1 ? sqrt(ss / ((double)n - 1.0) / (double)n) : NAN;
 }

@@ -1,8 +1,12 @@
-/* Statistics of a work item (a block of realizations of one design point) and their
- * merge into a point's statistics.
+/* Statistics: the reducers, declared once, and the statistics of a work item (a block of
+ * realizations of one design point) merged into a point's statistics.
  *
- * A block keeps, per observable, the ensemble sums sum_l y and sum_l y^2 at each output
- * time over its valid lanes (summed in lane order), and per lane max |y| and the time-RMS.
+ * Per-lane reducers reduce one realization's history of an observable to a number (its
+ * peak, the time of the peak, its time-RMS, ...). Which apply to which observable is the
+ * model's choice (pg_observable.reducers); the block layout, the HDF5 datasets and the
+ * analysis package all follow from this table. Ensemble sums sum_l y and sum_l y^2 at
+ * every output time are kept for every observable (rms(t), mean(t), peak RMS).
+ *
  * Blocks are merged in block order, so a point's statistics are bitwise independent of
  * which rank or thread computed which block. Everything of a block lives in one
  * contiguous buffer so that it can be sent over MPI as it is. */
@@ -13,24 +17,58 @@
 
 #include "core/error.h"
 
+typedef enum pg_reducer {
+    PG_REDUCE_PEAK,       /* max_t |y| */
+    PG_REDUCE_T_PEAK,     /* the time of max_t |y| (job time unit); needs PEAK */
+    PG_REDUCE_TIME_RMS,   /* sqrt of the mean of y^2 over steps 1..n */
+    PG_REDUCE_TIME_MEAN,  /* mean of y over steps 1..n */
+    PG_REDUCE_FINAL,      /* y at the last step */
+    PG_REDUCE_INTEGRAL,   /* integral of y dt over the run (trapezoidal rule, job time) */
+    PG_REDUCE_COUNT
+} pg_reducer;
+
+#define PG_REDUCE_BIT(r) (1u << (r))
+/* What a structural response observable gets unless its model says otherwise. */
+#define PG_REDUCE_DEFAULT (PG_REDUCE_BIT(PG_REDUCE_PEAK) | PG_REDUCE_BIT(PG_REDUCE_T_PEAK) | \
+                           PG_REDUCE_BIT(PG_REDUCE_TIME_RMS))
+
+typedef struct pg_reducer_info {
+    const char *name;  /* dataset name of the per-realization values; mean_<name>, _se */
+    const char *doc;
+} pg_reducer_info;
+
+const pg_reducer_info *pg_reducer_info_of(pg_reducer r);
+
+/* Which (observable, reducer) pairs a run keeps per lane, in observable-major order. */
+typedef struct pg_stats_layout {
+    int n_obs, n_out, n_fields;
+    int *field_obs;   /* [n_fields] */
+    int *field_red;   /* [n_fields] */
+} pg_stats_layout;
+
+int pg_stats_layout_init(pg_stats_layout *lay, int n_obs, const unsigned *reducers, int n_out,
+                         pg_error *err);
+void pg_stats_layout_free(pg_stats_layout *lay);
+/* Field index of (obs, reducer), or -1 when not kept. */
+int pg_stats_layout_field(const pg_stats_layout *lay, int obs, pg_reducer r);
+
 typedef struct pg_block_stats {
     double *buf;      /* owns everything below */
     size_t buf_len;   /* doubles in buf */
     /* header, stored at the start of buf as doubles */
     int point, block, lanes, n_valid, n_samples;
-    int n_obs, n_out;
+    int n_obs, n_out, n_fields;
     double *sum;      /* [n_obs][n_out] */
     double *sumsq;    /* [n_obs][n_out] */
-    double *peak;     /* [n_obs][lanes], NaN for an invalid lane */
-    double *time_rms; /* [n_obs][lanes], NaN for an invalid lane */
+    double *lane;     /* [n_fields][lanes], NaN for an invalid lane */
     double *samples;  /* [n_samples][n_obs][n_out], lanes 0..n_samples-1 of the block */
 } pg_block_stats;
 
 enum { PG_BLOCK_HEADER = 8 };
 
-size_t pg_block_stats_size(int n_obs, int n_out, int lanes, int n_samples);
+size_t pg_block_stats_size(int n_obs, int n_out, int n_fields, int lanes, int n_samples);
 int pg_block_stats_alloc(pg_block_stats *b, int point, int block, int lanes, int n_obs, int n_out,
-                         int n_samples, pg_error *err);
+                         int n_fields, int n_samples, pg_error *err);
 /* Re-attach the pointers to a buffer received whole (takes ownership of buf). */
 int pg_block_stats_adopt(pg_block_stats *b, double *buf, size_t len, pg_error *err);
 void pg_block_stats_free(pg_block_stats *b);
@@ -39,27 +77,26 @@ void pg_block_stats_set_valid(pg_block_stats *b, int n_valid);
 
 /* A point's merged statistics over R realizations. */
 typedef struct pg_point_stats {
-    int n_obs, n_out, n_samples;
+    int n_obs, n_out, n_fields, n_samples;
     long realizations, n_valid;
+    int next_block;            /* blocks merged so far */
     double *sum, *sumsq;       /* [n_obs][n_out] */
-    double *peak, *time_rms;   /* [n_obs][R] */
+    double *lane;              /* [n_fields][R] */
     double *samples;           /* [n_samples][n_obs][n_out] */
 } pg_point_stats;
 
-int pg_point_stats_init(pg_point_stats *s, int n_obs, int n_out, long realizations, int n_samples,
-                        pg_error *err);
+int pg_point_stats_init(pg_point_stats *s, int n_obs, int n_out, int n_fields, long realizations,
+                        int n_samples, pg_error *err);
 void pg_point_stats_free(pg_point_stats *s);
 /* Add block b, whose first realization is r0; call in block order. */
 void pg_point_stats_add(pg_point_stats *s, const pg_block_stats *b, long r0);
 
-/* Derived figures of observable k: rms[t], mean[t], mean peak and its standard error,
- * peak RMS and the output index where it occurs, mean time-RMS. */
-typedef struct pg_obs_summary {
-    double mean_peak, mean_peak_se, peak_rms, mean_time_rms;
-    int i_peak_rms;
-} pg_obs_summary;
-
-void pg_point_stats_summary(const pg_point_stats *s, int k, double *rms, double *mean,
-                            pg_obs_summary *out);
+/* Ensemble figures of observable k: rms[t], mean[t], and the peak of rms with the output
+ * index where it occurs (-1 when no realization is valid). */
+void pg_point_stats_ensemble(const pg_point_stats *s, int k, double *rms, double *mean,
+                             double *peak_rms, int *i_peak_rms);
+/* Mean and standard error of field f over the valid realizations (two-pass, in
+ * realization order). */
+void pg_point_stats_field_mean(const pg_point_stats *s, int f, double *mean, double *se);
 
 #endif

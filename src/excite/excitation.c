@@ -1,67 +1,65 @@
-#include <math.h>
+#include <stdlib.h>
+#include <string.h>
 
 #include "excite/excitation.h"
 
-int pg_excitation_n_state(const pg_excitation *ex)
+#define PG_EXCITATION(id) extern const pg_excitation_type pg_excitation_##id;
+#include "excite/registry.def"
+#undef PG_EXCITATION
+
+static const pg_excitation_type *const registry[] = {
+#define PG_EXCITATION(id) &pg_excitation_##id,
+#include "excite/registry.def"
+#undef PG_EXCITATION
+};
+
+int pg_excitation_type_count(void)
 {
-    return ex->kind == PG_EXCITATION_KANAI_TAJIMI ? 2 : 0;
+    return PG_COUNT_OF(registry);
 }
 
-int pg_excitation_n_noise(const pg_excitation *ex)
+const pg_excitation_type *pg_excitation_type_at(int i)
 {
-    return ex->kind == PG_EXCITATION_KANAI_TAJIMI && ex->S0 > 0.0 ? 1 : 0;
+    return i >= 0 && i < pg_excitation_type_count() ? registry[i] : NULL;
 }
 
-double pg_excitation_noise_intensity(const pg_excitation *ex)
+const pg_excitation_type *pg_excitation_type_find(const char *name)
 {
-    return 2.0 * M_PI * ex->S0;
+    for (int i = 0; i < pg_excitation_type_count(); ++i)
+        if (strcmp(registry[i]->schema.name, name) == 0)
+            return registry[i];
+    return NULL;
 }
 
-int pg_excitation_noise_row(const pg_excitation *ex)
+int pg_excitation_setup(const pg_excitation_type *type, const void *params,
+                        const pg_envelope_type *env_type, const void *env_params,
+                        const pg_time_map *tm, pg_excitation *ex, pg_error *err)
 {
-    (void)ex;
-    return 1; /* the filter velocity */
-}
-
-double pg_excitation_noise_gain(const pg_excitation *ex)
-{
-    (void)ex;
-    return -1.0;
-}
-
-void pg_excitation_rescale(pg_excitation *ex, double omega, double accel_unit)
-{
-    ex->S0 = ex->S0 * omega / (accel_unit * accel_unit);
-    ex->omega_g /= omega;
-    pg_envelope_rescale_time(&ex->envelope, omega);
-}
-
-void pg_excitation_acceleration(const pg_excitation *ex, double t, const double *xe,
-                                double *acc, int lanes, int stride)
-{
-    if (ex->kind != PG_EXCITATION_KANAI_TAJIMI) {
-        for (int l = 0; l < lanes; ++l)
-            acc[l] = 0.0;
-        return;
+    memset(ex, 0, sizeof *ex);
+    ex->type = type;
+    if (type->setup(params, tm, ex, err))
+        return err->code;
+    if (type->uses_envelope && env_type) {
+        ex->envelope.type = env_type;
+        if (env_type->setup(env_params, tm->si ? tm->time_scale : 1.0, &ex->envelope, err))
+            return err->code;
     }
-    /* the envelope is evaluated once per stage for all lanes */
-    const double e = pg_envelope_value(&ex->envelope, t);
-    const double c1 = e * 2.0 * ex->zeta_g * ex->omega_g, c0 = e * ex->omega_g * ex->omega_g;
-    const double *restrict xf = xe, *restrict vf = xe + stride;
-    for (int l = 0; l < lanes; ++l)
-        acc[l] = c1 * vf[l] + c0 * xf[l];
+    return PG_OK;
 }
 
-void pg_excitation_drift(const pg_excitation *ex, const double *xe, double *dxe, int lanes,
-                         int stride)
+void pg_excitation_free(pg_excitation *ex)
 {
-    if (ex->kind != PG_EXCITATION_KANAI_TAJIMI)
-        return;
-    const double k1 = 2.0 * ex->zeta_g * ex->omega_g, k0 = ex->omega_g * ex->omega_g;
-    const double *restrict xf = xe, *restrict vf = xe + stride;
-    double *restrict dxf = dxe, *restrict dvf = dxe + stride;
-    for (int l = 0; l < lanes; ++l) {
-        dxf[l] = vf[l];
-        dvf[l] = -k1 * vf[l] - k0 * xf[l];
-    }
+    if (ex->type && ex->type->release)
+        ex->type->release(ex);
+    free(ex->entry);
+    memset(ex, 0, sizeof *ex);
+}
+
+int pg_excitation_alloc_entries(pg_excitation *ex, int n, pg_error *err)
+{
+    ex->entry = pg_calloc((size_t)(n > 0 ? n : 1), sizeof *ex->entry, err);
+    if (!ex->entry)
+        return err->code;
+    ex->n_entries = n;
+    return PG_OK;
 }

@@ -1,47 +1,69 @@
-/* Ground motion as filter states appended to a model's state vector.
+/* Excitations as component types: an excitation brings its filter states (appended to
+ * the model's state vector and integrated with it), its independent noise sources, its
+ * restatement in the model's time, its fastest rate for the step guard and its output
+ * channel (e.g. the ground acceleration), and may read rows the model exposes (wind lift
+ * reads the structure's velocity). The envelope (excitation.envelope) multiplies the
+ * output; it is set up with the excitation.
  *
- * Kanai-Tajimi: the bedrock white noise n(t), <n(t) n(t')> = 2 pi S0 delta(t - t')
- * (S0 the two-sided PSD), drives  x_f'' + 2 zeta_g omega_g x_f' + omega_g^2 x_f = -n,
- * and the ground acceleration is a = e(t) (2 zeta_g omega_g x_f' + omega_g^2 x_f),
- * whose PSD is S0 (omega_g^4 + 4 zeta_g^2 omega_g^2 w^2)/((omega_g^2 - w^2)^2
- * + 4 zeta_g^2 omega_g^2 w^2) times e^2 (thesis Eqs. 2.2, 3.2-3.3). */
+ * Adding an excitation: one source file defining `const pg_excitation_type
+ * pg_excitation_<name>` and one line in excite/registry.def. */
 #ifndef PG_EXCITATION_H
 #define PG_EXCITATION_H
 
+#include "core/error.h"
+#include "core/schema.h"
+#include "core/srk.h"
 #include "excite/envelope.h"
+#include "models/model.h"
 
-typedef enum { PG_EXCITATION_NONE = 0, PG_EXCITATION_KANAI_TAJIMI } pg_excitation_kind;
+/* How the job's time and units relate to the model's. */
+typedef struct pg_time_map {
+    int si;             /* settings are in SI (s, m/s^2) and are restated for the model */
+    double time_scale;  /* model time tau = time_scale * t */
+    double accel_unit;  /* the model reads the acceleration divided by this */
+} pg_time_map;
 
-typedef struct pg_excitation {
-    pg_excitation_kind kind;
-    double S0;        /* two-sided PSD of the bedrock noise */
-    double omega_g;   /* ground filter frequency */
-    double zeta_g;    /* ground filter damping ratio */
+typedef struct pg_excitation pg_excitation;
+
+typedef struct pg_excitation_type {
+    pg_schema schema;
+    int uses_envelope;  /* whether excitation.envelope applies to its output */
+    int (*setup)(const void *params, const pg_time_map *tm, pg_excitation *ex, pg_error *err);
+    /* filter drift (without the noise, which the stepper adds); feedback: n_feedback rows
+     * the model exposes */
+    void (*drift)(const pg_excitation *ex, double t, const double *xe, const double *feedback,
+                  double *dxe, int lanes, int stride);
+    /* n_output rows of output scaled by env (the envelope's value at t) */
+    void (*output)(const pg_excitation *ex, double t, double env, const double *xe,
+                   const double *feedback, double *out, int lanes, int stride);
+    void (*release)(pg_excitation *ex);
+} pg_excitation_type;
+
+struct pg_excitation {
+    const pg_excitation_type *type;
     pg_envelope envelope;
-} pg_excitation;
+    int n_state;
+    int n_noise;                /* independent noise sources */
+    int n_entries;              /* noise gain entries, rows within the excitation's states */
+    pg_noise_entry *entry;
+    pg_channel output;
+    int n_output;
+    int n_feedback;             /* model rows read (0: none) */
+    double max_rate;            /* fastest rate in the model's time */
+    void *impl;
+};
 
-/* Filter states this excitation adds (0 or 2) and independent noises it needs. */
-int pg_excitation_n_state(const pg_excitation *ex);
-int pg_excitation_n_noise(const pg_excitation *ex);
+int pg_excitation_type_count(void);
+const pg_excitation_type *pg_excitation_type_at(int i);
+const pg_excitation_type *pg_excitation_type_find(const char *name);
 
-/* Intensity Q of its white noise, <n n'> = Q delta: 2 pi S0. */
-double pg_excitation_noise_intensity(const pg_excitation *ex);
+/* Set up type with its params and the envelope (env_type may be NULL: none). */
+int pg_excitation_setup(const pg_excitation_type *type, const void *params,
+                        const pg_envelope_type *env_type, const void *env_params,
+                        const pg_time_map *tm, pg_excitation *ex, pg_error *err);
+void pg_excitation_free(pg_excitation *ex);
 
-/* State row (within the excitation's states) and gain of its noise. */
-int pg_excitation_noise_row(const pg_excitation *ex);
-double pg_excitation_noise_gain(const pg_excitation *ex);
-
-/* Restate an excitation given in physical time for tau = omega t, where the model sees
- * the acceleration divided by accel_unit (e.g. L omega^2): the PSD of a(tau/omega)/u is
- * omega S(omega w)/u^2, so S0 -> S0 omega / u^2, omega_g -> omega_g/omega. */
-void pg_excitation_rescale(pg_excitation *ex, double omega, double accel_unit);
-
-/* acc[l] = e(t) * a(filter state of lane l); xe points at the first filter row. */
-void pg_excitation_acceleration(const pg_excitation *ex, double t, const double *xe,
-                                double *acc, int lanes, int stride);
-
-/* Filter drift (without the noise, which the stepper adds). */
-void pg_excitation_drift(const pg_excitation *ex, const double *xe, double *dxe, int lanes,
-                         int stride);
+/* For setup functions: n noise entries (zeroed). */
+int pg_excitation_alloc_entries(pg_excitation *ex, int n, pg_error *err);
 
 #endif

@@ -6,12 +6,24 @@
 
 #include "io/h5info.h"
 
+#define MAX_AXES 32
+
+/* One /design/<path> dataset: numbers [P] or [P][width], or strings [P]. */
+typedef struct info_axis {
+    char path[96];
+    int width;
+    int grouping;
+    long long order;  /* the axis_index attribute */
+    int is_text;
+    double *v;        /* [P][width] */
+    char (*text)[64]; /* [P] */
+} info_axis;
+
 typedef struct info_file {
     hid_t file;
     long P;
-    int nmax;
-    double *position;
-    int *n_out, *mode;
+    int n_axes;
+    info_axis axis[MAX_AXES];
     unsigned char *complete;
 } info_file;
 
@@ -85,14 +97,54 @@ static void *read_all(hid_t file, const char *name, hid_t memtype, size_t elem, 
 
 static void describe_point(const info_file *f, long p, char *buf, size_t n)
 {
-    size_t used = (size_t)snprintf(buf, n, "point %ld: ", p);
-    if (f->mode[p] > 0 && used < n)
-        used += (size_t)snprintf(buf + used, n - used, "mode %d, ", f->mode[p]);
-    if (used < n)
-        used += (size_t)snprintf(buf + used, n - used, "%d outrigger%s at", f->n_out[p],
-                                 f->n_out[p] == 1 ? "" : "s");
-    for (int k = 0; k < f->n_out[p] && used < n; ++k)
-        used += (size_t)snprintf(buf + used, n - used, " %.4g", f->position[p * f->nmax + k]);
+    size_t used = (size_t)snprintf(buf, n, "point %ld", p);
+    for (int a = 0; a < f->n_axes && used < n; ++a) {
+        const info_axis *ax = &f->axis[a];
+        used += (size_t)snprintf(buf + used, n - used, "%s%s = ", a ? ", " : ": ", ax->path);
+        if (ax->is_text) {
+            used += (size_t)snprintf(buf + used, n - used, "\"%s\"", ax->text[p]);
+            continue;
+        }
+        const double *v = ax->v + (size_t)p * ax->width;
+        if (ax->width == 1) {
+            used += (size_t)snprintf(buf + used, n - used, "%.4g", v[0]);
+            continue;
+        }
+        for (int k = 0; k < ax->width && !isnan(v[k]) && used < n; ++k)
+            used += (size_t)snprintf(buf + used, n - used, "%s%.4g", k ? ", " : "[", v[k]);
+        if (used < n)
+            used += (size_t)snprintf(buf + used, n - used, "]");
+    }
+}
+
+/* Points p and q answer the same question: equal in every grouping axis. */
+static int same_group(const info_file *f, long p, long q)
+{
+    for (int a = 0; a < f->n_axes; ++a) {
+        const info_axis *ax = &f->axis[a];
+        if (!ax->grouping)
+            continue;
+        if (ax->is_text ? strcmp(ax->text[p], ax->text[q]) != 0
+                        : memcmp(ax->v + (size_t)p * ax->width, ax->v + (size_t)q * ax->width,
+                                 (size_t)ax->width * sizeof(double)) != 0)
+            return 0;
+    }
+    return 1;
+}
+
+static void group_label(const info_file *f, long p, char *buf, size_t n)
+{
+    size_t used = 0;
+    buf[0] = '\0';
+    for (int a = 0; a < f->n_axes && used < n; ++a) {
+        const info_axis *ax = &f->axis[a];
+        if (!ax->grouping)
+            continue;
+        if (ax->is_text)
+            used += (size_t)snprintf(buf + used, n - used, " at %s = \"%s\"", ax->path, ax->text[p]);
+        else
+            used += (size_t)snprintf(buf + used, n - used, " at %s = %.4g", ax->path, ax->v[(size_t)p * ax->width]);
+    }
 }
 
 static herr_t list_obs(hid_t g, const char *name, const H5L_info_t *info, void *data)
@@ -111,7 +163,8 @@ static herr_t list_obs(hid_t g, const char *name, const H5L_info_t *info, void *
     return 0;
 }
 
-/* The best (smallest) complete point of one statistic; same points per mode when swept. */
+/* The best (smallest) complete point of one statistic within each group of points that
+ * differ only in non-grouping axes (e.g. a design compared within each analysed mode). */
 static void print_best(FILE *out, const info_file *f, const char *obs, const char *stat)
 {
     char path[96];
@@ -125,27 +178,92 @@ static void print_best(FILE *out, const info_file *f, const char *obs, const cha
         free(v);
         return;
     }
-    int modes[8] = {0}, n_modes = 0;
-    for (long p = 0; p < f->P; ++p) {
-        int seen = 0;
-        for (int i = 0; i < n_modes; ++i)
-            seen |= modes[i] == f->mode[p];
-        if (!seen && n_modes < 8)
-            modes[n_modes++] = f->mode[p];
-    }
-    for (int i = 0; i < n_modes; ++i) {
+    unsigned char *seen = calloc((size_t)f->P, 1);
+    for (long g = 0; seen && g < f->P; ++g) {
+        if (seen[g])
+            continue;
         long best = -1;
-        for (long p = 0; p < f->P; ++p)
-            if (f->mode[p] == modes[i] && f->complete[p] && isfinite(v[p]) && (best < 0 || v[p] < v[best]))
+        for (long p = g; p < f->P; ++p) {
+            if (seen[p] || !same_group(f, g, p))
+                continue;
+            seen[p] = 1;
+            if (f->complete[p] && isfinite(v[p]) && (best < 0 || v[p] < v[best]))
                 best = p;
+        }
         if (best < 0)
             continue;
-        char desc[200];
+        char desc[400], label[200];
         describe_point(f, best, desc, sizeof desc);
-        fprintf(out, "  lowest %s/%s%s%.0d: %.6g  (%s)\n", obs, stat, modes[i] ? " in mode " : "",
-                modes[i], v[best], desc);
+        group_label(f, best, label, sizeof label);
+        fprintf(out, "  lowest %s/%s%s: %.6g  (%s)\n", obs, stat, label, v[best], desc);
     }
+    free(seen);
     free(v);
+}
+
+static herr_t list_axes(hid_t g, const char *name, const H5L_info_t *linfo, void *data)
+{
+    (void)linfo;
+    info_file *f = data;
+    if (strcmp(name, "complete") == 0 || f->n_axes == MAX_AXES)
+        return 0;
+    hid_t ds = H5Dopen2(g, name, H5P_DEFAULT);
+    if (ds < 0)
+        return 0;
+    info_axis *ax = &f->axis[f->n_axes];
+    memset(ax, 0, sizeof *ax);
+    snprintf(ax->path, sizeof ax->path, "%s", name);
+    hid_t t = H5Dget_type(ds);
+    ax->is_text = t >= 0 && H5Tget_class(t) == H5T_STRING;
+    hsize_t d[2] = {0, 1};
+    hid_t sp = H5Dget_space(ds);
+    int r = sp >= 0 ? H5Sget_simple_extent_dims(sp, d, NULL) : -1;
+    ax->width = r == 2 ? (int)d[1] : 1;
+    long long grouping = 0;
+    hid_t a = H5Aopen(ds, "grouping", H5P_DEFAULT);
+    if (a >= 0) {
+        if (H5Aread(a, H5T_NATIVE_LLONG, &grouping) < 0)
+            grouping = 0;
+        H5Aclose(a);
+    }
+    ax->grouping = grouping != 0;
+    ax->order = f->n_axes;
+    a = H5Aopen(ds, "axis_index", H5P_DEFAULT);
+    if (a >= 0) {
+        if (H5Aread(a, H5T_NATIVE_LLONG, &ax->order) < 0)
+            ax->order = f->n_axes;
+        H5Aclose(a);
+    }
+    int ok = r >= 1 && (long)d[0] == f->P;
+    if (ok && ax->is_text) {
+        char **values = calloc((size_t)f->P, sizeof *values);
+        hid_t mem = H5Tcopy(H5T_C_S1);
+        ax->text = calloc((size_t)f->P, sizeof *ax->text);
+        ok = values && ax->text && mem >= 0 && H5Tset_size(mem, H5T_VARIABLE) >= 0 &&
+             H5Tset_cset(mem, H5T_CSET_UTF8) >= 0 && H5Dread(ds, mem, H5S_ALL, H5S_ALL, H5P_DEFAULT, values) >= 0;
+        for (long p = 0; ok && p < f->P; ++p) {
+            snprintf(ax->text[p], sizeof ax->text[p], "%s", values[p] ? values[p] : "");
+            H5free_memory(values[p]);
+        }
+        if (mem >= 0)
+            H5Tclose(mem);
+        free(values);
+    } else if (ok) {
+        ax->v = calloc((size_t)f->P * ax->width, sizeof(double));
+        ok = ax->v && H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, ax->v) >= 0;
+    }
+    if (sp >= 0)
+        H5Sclose(sp);
+    if (t >= 0)
+        H5Tclose(t);
+    H5Dclose(ds);
+    if (ok) {
+        ++f->n_axes;
+    } else {
+        free(ax->v);
+        free(ax->text);
+    }
+    return 0;
 }
 
 int pg_h5_info(const char *path, FILE *out, pg_error *err)
@@ -158,38 +276,43 @@ int pg_h5_info(const char *path, FILE *out, pg_error *err)
     if (f.file < 0)
         return PG_FAIL(err, PG_EINPUT, "%s: cannot open", path);
     long long version = read_attr_long(f.file, "schema_version");
-    if (version != 1) {
+    if (version != 2) {
         H5Fclose(f.file);
-        return PG_FAIL(err, PG_EINPUT, "%s: not a pagoda result file of schema version 1 (found %lld)",
+        return PG_FAIL(err, PG_EINPUT, "%s: not a pagoda result file of schema version 2 (found %lld)",
                        path, version);
     }
-    char name[256], model[64], form[64], integ[64], created[64], commit[64], unit[16];
+    char name[256], model[64], excitation[64], integ[64], created[64], commit[64], unit[16];
     read_attr_string(f.file, "job_file", name, sizeof name);
     read_attr_string(f.file, "model", model, sizeof model);
-    read_attr_string(f.file, "form", form, sizeof form);
+    read_attr_string(f.file, "excitation", excitation, sizeof excitation);
     read_attr_string(f.file, "integrator", integ, sizeof integ);
     read_attr_string(f.file, "created_utc", created, sizeof created);
     read_attr_string(f.file, "git_commit", commit, sizeof commit);
     read_attr_string(f.file, "time_unit", unit, sizeof unit);
-    hsize_t dims[3];
-    int rank = 0;
-    f.position = read_all(f.file, "design/position", H5T_NATIVE_DOUBLE, sizeof(double), dims, &rank);
-    f.nmax = rank == 2 ? (int)dims[1] : 1;
-    f.P = (long)dims[0];
-    hsize_t d1[3] = {0}, d2[3] = {0}, d3[3] = {0}, d4[3] = {0};
-    f.n_out = read_all(f.file, "design/n_outriggers", H5T_NATIVE_INT, sizeof(int), d1, NULL);
-    f.mode = read_all(f.file, "design/mode", H5T_NATIVE_INT, sizeof(int), d2, NULL);
+    hsize_t d3[3] = {0}, d4[3] = {0};
     f.complete = read_all(f.file, "design/complete", H5T_NATIVE_UCHAR, 1, d3, NULL);
+    f.P = f.complete ? (long)d3[0] : 0;
     long long *div = read_all(f.file, "results/diverged", H5T_NATIVE_LLONG, sizeof(long long), d4, NULL);
-    if (f.position && ((long)d1[0] != f.P || (long)d2[0] != f.P || (long)d3[0] != f.P ||
-                       (long)d4[0] != f.P || f.nmax < 1)) {
+    if (div && (long)d4[0] != f.P) {
         free(div);
         div = NULL; /* reported below as unreadable */
+    }
+    hid_t gd = f.complete ? H5Gopen2(f.file, "design", H5P_DEFAULT) : -1;
+    if (gd >= 0) {
+        H5Literate(gd, H5_INDEX_NAME, H5_ITER_INC, NULL, list_axes, &f);
+        /* back into the job's order of axes */
+        for (int a = 1; a < f.n_axes; ++a)
+            for (int b = a; b > 0 && f.axis[b].order < f.axis[b - 1].order; --b) {
+                info_axis tmp = f.axis[b];
+                f.axis[b] = f.axis[b - 1];
+                f.axis[b - 1] = tmp;
+            }
+        H5Gclose(gd);
     }
     hsize_t tdims[3] = {0};
     double *t = read_all(f.file, "time", H5T_NATIVE_DOUBLE, sizeof(double), tdims, NULL);
     int rc = PG_OK;
-    if (!f.position || !f.n_out || !f.mode || !f.complete || !div || !t) {
+    if (!f.complete || !div || !t) {
         rc = PG_FAIL(err, PG_EINPUT, "%s: /design, /results/diverged or /time is missing or unreadable", path);
     } else {
         long complete = 0, diverged = 0;
@@ -197,9 +320,13 @@ int pg_h5_info(const char *path, FILE *out, pg_error *err)
             complete += f.complete[p];
             diverged += div[p];
         }
-        fprintf(out, "%s: pagoda %s result (schema 1, commit %s, created %s)\n", path, model, commit, created);
-        fprintf(out, "  job file %s, form %s, integrator %s, seed %lld, %lld realizations per point\n",
-                name, form, integ, read_attr_long(f.file, "seed"), read_attr_long(f.file, "realizations"));
+        fprintf(out, "%s: pagoda %s result (schema 2, commit %s, created %s)\n", path, model, commit, created);
+        fprintf(out, "  job file %s, excitation %s, integrator %s, seed %lld, %lld realizations per point\n",
+                name, excitation, integ, read_attr_long(f.file, "seed"), read_attr_long(f.file, "realizations"));
+        fprintf(out, "  axes:");
+        for (int a = 0; a < f.n_axes; ++a)
+            fprintf(out, " %s%s", f.axis[a].path, f.axis[a].grouping ? " (grouping)" : "");
+        fprintf(out, "%s\n", f.n_axes ? "" : " none");
         fprintf(out, "  %ld design points, %ld complete; %ld realizations diverged in all\n", f.P,
                 complete, diverged);
         fprintf(out, "  %llu output times, 0 .. %g %s; run on %lld rank(s) x %lld thread(s)\n",
@@ -221,7 +348,11 @@ int pg_h5_info(const char *path, FILE *out, pg_error *err)
             print_best(out, &f, obs[i], "peak_rms");
         }
     }
-    free(f.position); free(f.n_out); free(f.mode); free(f.complete); free(div); free(t);
+    for (int a = 0; a < f.n_axes; ++a) {
+        free(f.axis[a].v);
+        free(f.axis[a].text);
+    }
+    free(f.complete); free(div); free(t);
     H5Fclose(f.file);
     return rc;
 }

@@ -91,8 +91,51 @@ static int write_rows(hid_t ds, hid_t memtype, hsize_t row, hsize_t n, const voi
     return PG_OK;
 }
 
-static int write_root_attributes(hid_t file, const pg_job *job, const pg_run_result *res,
-                                 MPI_Comm comm, pg_error *err)
+/* A dataset of variable-length UTF-8 strings [n], written whole. */
+static int write_strings(hid_t loc, const char *name, const char *const *values, hsize_t n, pg_error *err)
+{
+    hid_t type = H5Tcopy(H5T_C_S1);
+    H5_TRY(type, err, "H5Tcopy");
+    herr_t t = H5Tset_size(type, H5T_VARIABLE);
+    if (t >= 0)
+        t = H5Tset_cset(type, H5T_CSET_UTF8);
+    hid_t space = t < 0 ? -1 : H5Screate_simple(1, &n, NULL);
+    hid_t ds = space < 0 ? -1 : H5Dcreate2(loc, name, type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    int rc = ds < 0 ? PG_FAIL(err, PG_ERUNTIME, "HDF5: cannot create dataset %s", name) : PG_OK;
+    if (ds >= 0) {
+        if (H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values) < 0)
+            rc = PG_FAIL(err, PG_ERUNTIME, "HDF5: cannot write dataset %s", name);
+        H5Dclose(ds);
+    }
+    if (space >= 0)
+        H5Sclose(space);
+    H5Tclose(type);
+    return rc;
+}
+
+/* What one observable's rows go to. */
+typedef struct obs_datasets {
+    hid_t peak_rms, t_peak_rms, rms, mean, samples;
+} obs_datasets;
+
+typedef struct field_datasets {
+    hid_t values, mean, mean_se;  /* values: [P][R], only with output.per_realization */
+} field_datasets;
+
+struct pg_h5_run {
+    char path[1024], partial[1100];
+    const pg_job *job;
+    const pg_plan *plan;
+    int rank;
+    hid_t file;
+    hid_t complete, n_valid, diverged;
+    obs_datasets *obs;      /* [n_obs] */
+    field_datasets *field;  /* [n_fields] */
+    double *rms, *mean, *sample_rows;
+};
+
+static int write_root_attributes(hid_t file, const pg_job *job, int size, int threads, MPI_Comm comm,
+                                 pg_error *err)
 {
     char stamp[32];
     time_t now = time(NULL);
@@ -107,224 +150,229 @@ static int write_root_attributes(hid_t file, const pg_job *job, const pg_run_res
         attr_string(file, "created_utc", stamp, err) ||
         attr_string(file, "job_text", job->job_text, err) ||
         attr_string(file, "job_file", job->file, err) ||
+        attr_string(file, "job_name", job->name, err) ||
         attr_long(file, "seed", (long long)job->seed, err) ||
         attr_string(file, "model", job->model, err) ||
-        attr_string(file, "form", job->form, err) ||
+        attr_string(file, "excitation", job->excitation_type->schema.name, err) ||
         attr_string(file, "integrator", job->integrator, err) ||
         attr_long(file, "realizations", job->realizations, err) ||
         attr_string(file, "time_unit", job->units_si ? "s" : "tau", err) ||
-        attr_long(file, "ranks", res->size, err) ||
-        attr_long(file, "threads", res->threads, err))
+        attr_long(file, "ranks", size, err) ||
+        attr_long(file, "threads", threads, err))
         return err->code;
     return PG_OK;
 }
 
-/* /time, /design (but complete) and /coefficients: known to every rank, written by rank 0. */
-static int write_grid_and_design(hid_t file, const pg_job *job, const pg_plan *plan, int rank,
-                                 pg_error *err)
+/* /design/<axis path>: the value of every swept setting at every point, written by rank 0
+ * (dataset creation is collective, so every rank creates them). */
+static int write_axis(hid_t g, const pg_job *job, int a, int rank, pg_error *err)
 {
-    const hsize_t P = (hsize_t)job->n_points, T = (hsize_t)job->n_out;
-    const hsize_t nmax = (hsize_t)(job->max_outriggers > 0 ? job->max_outriggers : 1);
-    hid_t ds_time = -1, g_design = -1, ds_pos = -1, ds_n = -1, ds_mode = -1, g_coef = -1;
-    hsize_t dims[3] = {T, 0, 0};
-    if (make_dataset(file, "time", H5T_IEEE_F64LE, 1, dims, &ds_time, err) ||
-        attr_string(ds_time, "units", job->units_si ? "s" : "tau", err) ||
-        make_group(file, "design", &g_design, err))
-        return err->code;
-    dims[0] = P; dims[1] = nmax;
-    if (make_dataset(g_design, "position", H5T_IEEE_F64LE, 2, dims, &ds_pos, err) ||
-        make_dataset(g_design, "n_outriggers", H5T_STD_I32LE, 1, dims, &ds_n, err) ||
-        make_dataset(g_design, "mode", H5T_STD_I32LE, 1, dims, &ds_mode, err) ||
-        make_group(file, "coefficients", &g_coef, err))
-        return err->code;
-    const pg_model *m0 = &plan->pt[0].model;
-    hid_t ds_coef[PG_MODEL_MAX_COEF];
-    for (int c = 0; c < m0->n_coef; ++c) {
-        const pg_coefficient *co = &m0->coef[c];
-        hsize_t cd[3] = {P, (hsize_t)co->dims[0], (hsize_t)co->dims[1]};
-        if (make_dataset(g_coef, co->name, H5T_IEEE_F64LE, 1 + co->rank, cd, &ds_coef[c], err))
-            return err->code;
-    }
+    const pg_axis *ax = &job->axes[a];
+    const pg_setting *spec = &job->section[ax->section].schema->settings[ax->setting];
+    const hsize_t P = (hsize_t)job->n_points;
+    int width = 1;
+    for (int i = 0; spec->kind == PG_SET_REALS && i < ax->count; ++i)
+        if (ax->lengths[i] > width)
+            width = ax->lengths[i];
+    hid_t ds = -1;
     int rc = PG_OK;
-    if (rank == 0) {
-        double *buf = pg_calloc(P * nmax + T + P * 25, sizeof(double), err);
-        int *ibuf = buf ? pg_calloc(P, sizeof(int), err) : NULL;
-        if (!ibuf) {
-            free(buf);
+    if (spec->kind == PG_SET_CHOICE) {
+        const char **names = pg_calloc(P, sizeof *names, err);
+        char (*buf)[64] = names ? pg_calloc((size_t)ax->count, sizeof *buf, err) : NULL;
+        if (!buf) {
+            free(names);
             return PG_ERUNTIME;
         }
+        for (int i = 0; i < ax->count; ++i)
+            pg_schema_choice_name(spec, (int)ax->values[i], buf[i], sizeof buf[i]);
+        for (hsize_t p = 0; p < P; ++p)
+            names[p] = buf[pg_job_axis_index(job, (int)p, a)];
+        rc = write_strings(g, ax->path, names, P, err); /* collective create, same data everywhere */
+        free(buf);
+        free(names);
+        if (rc == PG_OK && (ds = H5Dopen2(g, ax->path, H5P_DEFAULT)) < 0)
+            rc = PG_FAIL(err, PG_ERUNTIME, "HDF5: cannot reopen %s", ax->path);
+    } else {
+        const int integer = spec->kind == PG_SET_INT || spec->kind == PG_SET_LONG || spec->kind == PG_SET_BOOL;
+        hsize_t dims[2] = {P, (hsize_t)width};
+        rc = make_dataset(g, ax->path, integer ? H5T_STD_I64LE : H5T_IEEE_F64LE,
+                          spec->kind == PG_SET_REALS ? 2 : 1, dims, &ds, err);
+        if (rc == PG_OK && rank == 0) {
+            double *buf = pg_calloc(P * (size_t)width, sizeof(double), err);
+            long long *ibuf = buf ? pg_calloc(P, sizeof *ibuf, err) : NULL;
+            if (!ibuf) {
+                free(buf);
+                H5Dclose(ds);
+                return PG_ERUNTIME;
+            }
+            for (hsize_t p = 0; p < P; ++p) {
+                const int i = pg_job_axis_index(job, (int)p, a);
+                for (int k = 0; k < width; ++k)
+                    buf[p * width + k] = k < ax->lengths[i] ? ax->values[(size_t)i * ax->width + k] : NAN;
+                ibuf[p] = (long long)ax->values[(size_t)i * ax->width];
+            }
+            rc = integer ? write_rows(ds, H5T_NATIVE_LLONG, 0, P, ibuf, err)
+                         : write_rows(ds, H5T_NATIVE_DOUBLE, 0, P, buf, err);
+            free(ibuf);
+            free(buf);
+        }
+    }
+    if (rc == PG_OK && (attr_string(ds, "units", spec->unit ? spec->unit : "", err) ||
+                        attr_string(ds, "doc", spec->doc ? spec->doc : "", err) ||
+                        attr_long(ds, "grouping", (spec->flags & PG_GROUPING) != 0, err) ||
+                        attr_long(ds, "axis_index", a, err)))
+        rc = err->code;
+    if (ds >= 0)
+        H5Dclose(ds);
+    return rc;
+}
+
+static int write_grid_and_design(pg_h5_run *run, pg_error *err)
+{
+    const pg_job *job = run->job;
+    const pg_plan *plan = run->plan;
+    const hsize_t P = (hsize_t)job->n_points, T = (hsize_t)job->n_out;
+    hid_t ds_time = -1, g_design = -1, g_coef = -1;
+    hsize_t dims[3] = {T, 0, 0};
+    if (make_dataset(run->file, "time", H5T_IEEE_F64LE, 1, dims, &ds_time, err) ||
+        attr_string(ds_time, "units", job->units_si ? "s" : "tau", err) ||
+        make_group(run->file, "design", &g_design, err))
+        return err->code;
+    dims[0] = P;
+    if (make_dataset(g_design, "complete", H5T_STD_U8LE, 1, dims, &run->complete, err))
+        return err->code;
+    for (int a = 0; a < job->n_axes; ++a)
+        if (write_axis(g_design, job, a, run->rank, err))
+            return err->code;
+    if (make_group(run->file, "coefficients", &g_coef, err))
+        return err->code;
+    const pg_model *m0 = &plan->pt[0].model;
+    int rc = PG_OK;
+    double *buf = NULL;
+    if (run->rank == 0) {
+        size_t per_max = T;
+        for (int c = 0; c < m0->n_coef; ++c)
+            if ((size_t)m0->coef[c].dims[0] * m0->coef[c].dims[1] * P > per_max)
+                per_max = (size_t)m0->coef[c].dims[0] * m0->coef[c].dims[1] * P;
+        buf = pg_calloc(per_max, sizeof(double), err);
+        if (!buf)
+            return err->code;
         for (hsize_t i = 0; i < T; ++i)
             buf[i] = (double)i * job->output_every * job->dt;
         rc = write_rows(ds_time, H5T_NATIVE_DOUBLE, 0, T, buf, err);
-        for (hsize_t p = 0; p < P; ++p)
-            for (hsize_t k = 0; k < nmax; ++k)
-                buf[p * nmax + k] = (int)k < job->points[p].n_outriggers ? job->points[p].position[k] : NAN;
-        if (rc == PG_OK)
-            rc = write_rows(ds_pos, H5T_NATIVE_DOUBLE, 0, P, buf, err);
-        for (hsize_t p = 0; p < P; ++p)
-            ibuf[p] = job->points[p].n_outriggers;
-        if (rc == PG_OK)
-            rc = write_rows(ds_n, H5T_NATIVE_INT, 0, P, ibuf, err);
-        for (hsize_t p = 0; p < P; ++p)
-            ibuf[p] = job->points[p].mode;
-        if (rc == PG_OK)
-            rc = write_rows(ds_mode, H5T_NATIVE_INT, 0, P, ibuf, err);
-        for (int c = 0; rc == PG_OK && c < m0->n_coef; ++c) {
-            const size_t per = (size_t)m0->coef[c].dims[0] * m0->coef[c].dims[1];
+    }
+    for (int c = 0; rc == PG_OK && c < m0->n_coef; ++c) {
+        const pg_coefficient *co = &m0->coef[c];
+        hsize_t cd[3] = {P, (hsize_t)co->dims[0], (hsize_t)co->dims[1]};
+        hid_t ds;
+        rc = make_dataset(g_coef, co->name, H5T_IEEE_F64LE, 1 + co->rank, cd, &ds, err);
+        if (rc == PG_OK && run->rank == 0) {
+            const size_t per = (size_t)co->dims[0] * co->dims[1];
             for (hsize_t p = 0; p < P; ++p)
                 memcpy(buf + p * per, plan->pt[p].model.coef[c].values, per * sizeof(double));
-            rc = write_rows(ds_coef[c], H5T_NATIVE_DOUBLE, 0, P, buf, err);
+            rc = write_rows(ds, H5T_NATIVE_DOUBLE, 0, P, buf, err);
         }
-        free(ibuf);
-        free(buf);
+        if (rc == PG_OK)
+            H5Dclose(ds);
     }
-    for (int c = 0; c < m0->n_coef; ++c)
-        H5Dclose(ds_coef[c]);
-    H5Dclose(ds_time); H5Dclose(ds_pos); H5Dclose(ds_n); H5Dclose(ds_mode);
-    H5Gclose(g_coef); H5Gclose(g_design);
+    free(buf);
+    H5Dclose(ds_time);
+    H5Gclose(g_coef);
+    H5Gclose(g_design);
     return rc;
 }
 
-enum { R_MEAN_PEAK, R_MEAN_PEAK_SE, R_PEAK_RMS, R_T_PEAK_RMS, R_MEAN_TIME_RMS, R_RMS, R_MEAN,
-       R_PEAK, R_TIME_RMS, R_COUNT };
-static const char *const result_names[R_COUNT] = {"mean_peak", "mean_peak_se", "peak_rms",
-                                                  "t_peak_rms", "mean_time_rms", "rms", "mean",
-                                                  "peak", "time_rms"};
-
-typedef struct result_datasets {
-    hid_t complete, n_valid, diverged;
-    hid_t obs[PG_MODEL_MAX_OBS][R_COUNT];
-    hid_t samples[PG_MODEL_MAX_OBS];
-} result_datasets;
-
-static int create_results(hid_t file, const pg_job *job, const pg_plan *plan, result_datasets *d,
-                          pg_error *err)
+static int create_results(pg_h5_run *run, pg_error *err)
 {
+    const pg_job *job = run->job;
+    const pg_plan *plan = run->plan;
+    const pg_stats_layout *lay = &plan->layout;
     const hsize_t P = (hsize_t)job->n_points, T = (hsize_t)job->n_out, R = (hsize_t)job->realizations;
-    hid_t g_res, g_samples = -1, g_design;
+    hid_t g_res, g_samples = -1;
     hsize_t dims[3] = {P, 0, 0};
-    if (make_group(file, "results", &g_res, err))
+    if (make_group(run->file, "results", &g_res, err) ||
+        make_dataset(g_res, "n_valid", H5T_STD_I64LE, 1, dims, &run->n_valid, err) ||
+        make_dataset(g_res, "diverged", H5T_STD_I64LE, 1, dims, &run->diverged, err))
         return err->code;
-    g_design = H5Gopen2(file, "design", H5P_DEFAULT);
-    H5_TRY(g_design, err, "H5Gopen2 design");
-    if (make_dataset(g_design, "complete", H5T_STD_U8LE, 1, dims, &d->complete, err) ||
-        make_dataset(g_res, "n_valid", H5T_STD_I64LE, 1, dims, &d->n_valid, err) ||
-        make_dataset(g_res, "diverged", H5T_STD_I64LE, 1, dims, &d->diverged, err))
-        return err->code;
-    H5Gclose(g_design);
-    if (job->samples > 0 && make_group(file, "samples", &g_samples, err))
+    if (job->samples > 0 && make_group(run->file, "samples", &g_samples, err))
         return err->code;
     const pg_model *m0 = &plan->pt[0].model;
-    for (int k = 0; k < plan->n_obs; ++k) {
-        hid_t g;
-        if (make_group(g_res, m0->obs[k].name, &g, err) ||
-            attr_string(g, "units", m0->obs[k].units, err) ||
-            attr_string(g, "description", m0->obs[k].description, err))
-            return err->code;
-        for (int r = 0; r < R_COUNT; ++r) {
-            int rank = 1;
-            if (r == R_RMS || r == R_MEAN) {
-                rank = 2;
-                dims[1] = T;
-            } else if (r == R_PEAK || r == R_TIME_RMS) {
-                if (!job->per_realization)
-                    continue;
-                rank = 2;
-                dims[1] = R;
-            }
-            if (make_dataset(g, result_names[r], H5T_IEEE_F64LE, rank, dims, &d->obs[k][r], err))
-                return err->code;
-        }
-        if (job->samples > 0) {
+    hid_t *groups = pg_calloc((size_t)(plan->n_obs > 0 ? plan->n_obs : 1), sizeof *groups, err);
+    if (!groups)
+        return err->code;
+    int rc = PG_OK;
+    for (int k = 0; rc == PG_OK && k < plan->n_obs; ++k) {
+        obs_datasets *d = &run->obs[k];
+        hsize_t dt[2] = {P, T};
+        if (make_group(g_res, m0->obs[k].name, &groups[k], err) ||
+            attr_string(groups[k], "units", m0->obs[k].units, err) ||
+            attr_string(groups[k], "description", m0->obs[k].description, err) ||
+            make_dataset(groups[k], "peak_rms", H5T_IEEE_F64LE, 1, dims, &d->peak_rms, err) ||
+            make_dataset(groups[k], "t_peak_rms", H5T_IEEE_F64LE, 1, dims, &d->t_peak_rms, err) ||
+            make_dataset(groups[k], "rms", H5T_IEEE_F64LE, 2, dt, &d->rms, err) ||
+            make_dataset(groups[k], "mean", H5T_IEEE_F64LE, 2, dt, &d->mean, err))
+            rc = err->code;
+        if (rc == PG_OK && job->samples > 0) {
             hsize_t sd[3] = {P, (hsize_t)job->samples, T};
-            if (make_dataset(g_samples, m0->obs[k].name, H5T_IEEE_F64LE, 3, sd, &d->samples[k], err))
-                return err->code;
+            rc = make_dataset(g_samples, m0->obs[k].name, H5T_IEEE_F64LE, 3, sd, &d->samples, err);
         }
-        H5Gclose(g);
     }
+    for (int f = 0; rc == PG_OK && f < lay->n_fields; ++f) {
+        field_datasets *d = &run->field[f];
+        const pg_reducer_info *info = pg_reducer_info_of((pg_reducer)lay->field_red[f]);
+        const hid_t g = groups[lay->field_obs[f]];
+        char name[64];
+        hsize_t dr[2] = {P, R};
+        snprintf(name, sizeof name, "mean_%s", info->name);
+        if (make_dataset(g, name, H5T_IEEE_F64LE, 1, dims, &d->mean, err) ||
+            attr_string(d->mean, "doc", info->doc, err))
+            rc = err->code;
+        snprintf(name, sizeof name, "mean_%s_se", info->name);
+        if (rc == PG_OK && make_dataset(g, name, H5T_IEEE_F64LE, 1, dims, &d->mean_se, err))
+            rc = err->code;
+        if (rc == PG_OK && job->per_realization &&
+            (make_dataset(g, info->name, H5T_IEEE_F64LE, 2, dr, &d->values, err) ||
+             attr_string(d->values, "doc", info->doc, err)))
+            rc = err->code;
+    }
+    for (int k = 0; k < plan->n_obs; ++k)
+        if (groups[k] > 0)
+            H5Gclose(groups[k]);
+    free(groups);
     if (g_samples >= 0)
         H5Gclose(g_samples);
     H5Gclose(g_res);
-    return PG_OK;
+    return rc;
 }
 
-static void close_results(result_datasets *d)
+static void free_run(pg_h5_run *run)
 {
-    hid_t *all = (hid_t *)d;
-    for (size_t i = 0; i < sizeof *d / sizeof(hid_t); ++i)
-        if (all[i] >= 0)
-            H5Dclose(all[i]);
+    free(run->obs);
+    free(run->field);
+    free(run->rms);
+    free(run->sample_rows);
+    free(run);
 }
 
-/* The rows of one owned point. */
-static int write_point(const pg_job *job, const pg_plan *plan, const pg_point_stats *st, int p,
-                       const result_datasets *d, double *rms, double *mean, pg_error *err)
+static void close_datasets(pg_h5_run *run)
 {
-    const unsigned char one = 1;
-    long long n_valid = st->n_valid, diverged = job->realizations - st->n_valid;
-    if (write_rows(d->n_valid, H5T_NATIVE_LLONG, (hsize_t)p, 1, &n_valid, err) ||
-        write_rows(d->diverged, H5T_NATIVE_LLONG, (hsize_t)p, 1, &diverged, err))
-        return err->code;
-    const size_t field = (size_t)st->n_obs * st->n_out;
-    double *sample_rows = job->samples > 0 ? pg_calloc((size_t)job->samples * st->n_out, sizeof(double), err) : NULL;
-    if (job->samples > 0 && !sample_rows)
-        return err->code;
-    int rc = PG_OK;
-    for (int k = 0; k < plan->n_obs && rc == PG_OK; ++k) {
-        pg_obs_summary s;
-        pg_point_stats_summary(st, k, rms, mean, &s);
-        const double t_peak = s.i_peak_rms >= 0 ? (double)s.i_peak_rms * job->output_every * job->dt : NAN;
-        const double scalars[] = {s.mean_peak, s.mean_peak_se, s.peak_rms, t_peak, s.mean_time_rms};
-        for (int r = 0; r <= R_MEAN_TIME_RMS && rc == PG_OK; ++r)
-            rc = write_rows(d->obs[k][r], H5T_NATIVE_DOUBLE, (hsize_t)p, 1, &scalars[r], err);
-        if (rc == PG_OK)
-            rc = write_rows(d->obs[k][R_RMS], H5T_NATIVE_DOUBLE, (hsize_t)p, 1, rms, err);
-        if (rc == PG_OK)
-            rc = write_rows(d->obs[k][R_MEAN], H5T_NATIVE_DOUBLE, (hsize_t)p, 1, mean, err);
-        if (rc == PG_OK && job->per_realization)
-            rc = write_rows(d->obs[k][R_PEAK], H5T_NATIVE_DOUBLE, (hsize_t)p, 1,
-                            st->peak + (size_t)k * job->realizations, err);
-        if (rc == PG_OK && job->per_realization)
-            rc = write_rows(d->obs[k][R_TIME_RMS], H5T_NATIVE_DOUBLE, (hsize_t)p, 1,
-                            st->time_rms + (size_t)k * job->realizations, err);
-        if (rc == PG_OK && job->samples > 0) {
-            for (int j = 0; j < job->samples; ++j)
-                memcpy(sample_rows + (size_t)j * st->n_out,
-                       st->samples + (size_t)j * field + (size_t)k * st->n_out, st->n_out * sizeof(double));
-            rc = write_rows(d->samples[k], H5T_NATIVE_DOUBLE, (hsize_t)p, 1, sample_rows, err);
-        }
+    hid_t *fixed[] = {&run->complete, &run->n_valid, &run->diverged};
+    for (int i = 0; i < 3; ++i)
+        if (*fixed[i] > 0)
+            H5Dclose(*fixed[i]);
+    for (int k = 0; run->obs && k < run->plan->n_obs; ++k) {
+        hid_t *ids = (hid_t *)&run->obs[k];
+        for (size_t i = 0; i < sizeof run->obs[k] / sizeof(hid_t); ++i)
+            if (ids[i] > 0)
+                H5Dclose(ids[i]);
     }
-    free(sample_rows);
-    if (rc == PG_OK)
-        rc = write_rows(d->complete, H5T_NATIVE_UCHAR, (hsize_t)p, 1, &one, err);
-    return rc;
+    for (int f = 0; run->field && f < run->plan->layout.n_fields; ++f) {
+        hid_t *ids = (hid_t *)&run->field[f];
+        for (size_t i = 0; i < sizeof run->field[f] / sizeof(hid_t); ++i)
+            if (ids[i] > 0)
+                H5Dclose(ids[i]);
+    }
 }
-
-/* Phases that can fail on one rank only are followed by an agreement, so no rank enters a
- * collective HDF5 call (dataset creation, closing) that another has skipped. */
-static int write_file(hid_t file, const pg_job *job, const pg_plan *plan, const pg_run_result *res,
-                      MPI_Comm comm, pg_error *err)
-{
-    result_datasets d;
-    memset(&d, 0xff, sizeof d); /* every hid_t = -1 */
-    int rc = write_root_attributes(file, job, res, comm, err);
-    if (rc == PG_OK)
-        rc = write_grid_and_design(file, job, plan, res->rank, err);
-    rc = pg_mpi_agree(comm, rc, "writing /time, /design and /coefficients", err);
-    if (rc == PG_OK)
-        rc = create_results(file, job, plan, &d, err);
-    rc = pg_mpi_agree(comm, rc, "creating /results", err);
-    double *rms = rc == PG_OK ? pg_calloc(2 * (size_t)job->n_out, sizeof(double), err) : NULL;
-    if (rc == PG_OK && !rms)
-        rc = err->code;
-    for (int p = 0; rc == PG_OK && p < job->n_points; ++p)
-        if (res->owned[p])
-            rc = write_point(job, plan, &res->point[p], p, &d, rms, rms + job->n_out, err);
-    free(rms);
-    close_results(&d);
-    return rc;
-}
-
 /* After a failure some groups, datasets or types may still be open, and H5Fclose would
  * leave the file open for HDF5 to tear down inside MPI_Finalize: close them all first. */
 static void close_open_objects(hid_t file)
@@ -347,41 +395,158 @@ static void close_open_objects(hid_t file)
     free(ids);
 }
 
-int pg_h5_write_run(const char *path, const pg_job *job, const pg_plan *plan,
-                    const pg_run_result *res, MPI_Comm comm, pg_error *err)
+/* Close the file; a failed close cannot be recovered (HDF5 would crash tearing it down
+ * later, in MPI_Finalize): report, remove the partial file and stop every rank now. */
+static void close_file(pg_h5_run *run, int rc, MPI_Comm comm, pg_error *err)
 {
-    char partial[1100];
-    snprintf(partial, sizeof partial, "%s.partial", path);
+    if (run->file < 0)
+        return;
+    close_datasets(run);
+    close_open_objects(run->file);
+    if (H5Fclose(run->file) < 0) {
+        if (rc == PG_OK)
+            PG_FAIL(err, PG_ERUNTIME, "HDF5: closing %s failed (disk full?)", run->partial);
+        pg_error_print(err);
+        unlink(run->partial);
+        fflush(stderr);
+        MPI_Abort(comm, PG_ERUNTIME);
+    }
+    run->file = -1;
+}
+
+int pg_h5_open_run(pg_h5_run **out, const char *path, const pg_job *job, const pg_plan *plan,
+                   int threads, MPI_Comm comm, pg_error *err)
+{
+    *out = NULL;
+    pg_h5_run *run = pg_calloc(1, sizeof *run, err);
+    if (!run)
+        return pg_mpi_agree(comm, PG_ERUNTIME, "allocating the output", err);
+    snprintf(run->path, sizeof run->path, "%s", path);
+    snprintf(run->partial, sizeof run->partial, "%s.partial", path);
+    run->job = job;
+    run->plan = plan;
+    run->file = -1;
+    int size = 1;
+    int rc = PG_MPI(MPI_Comm_rank(comm, &run->rank), err);
+    if (rc == PG_OK)
+        rc = PG_MPI(MPI_Comm_size(comm, &size), err);
+    const size_t T = (size_t)job->n_out;
+    if (rc == PG_OK) {
+        run->obs = pg_calloc((size_t)(plan->n_obs > 0 ? plan->n_obs : 1), sizeof *run->obs, err);
+        run->field = run->obs ? pg_calloc((size_t)(plan->layout.n_fields > 0 ? plan->layout.n_fields : 1),
+                                          sizeof *run->field, err) : NULL;
+        run->rms = run->field ? pg_calloc(2 * T, sizeof(double), err) : NULL;
+        run->sample_rows = run->rms ? pg_calloc((size_t)job->samples * T + 1, sizeof(double), err) : NULL;
+        rc = run->sample_rows ? PG_OK : PG_ERUNTIME;
+        run->mean = run->rms ? run->rms + T : NULL;
+    }
+    rc = pg_mpi_agree(comm, rc, "allocating the output", err);
+    if (rc != PG_OK) {
+        free_run(run);
+        return rc;
+    }
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL); /* failures are reported once, through err */
     hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
     if (fapl < 0 || H5Pset_fapl_mpio(fapl, comm, MPI_INFO_NULL) < 0)
-        return PG_FAIL(err, PG_ERUNTIME, "HDF5: cannot set up MPI-IO file access");
-    hid_t file = H5Fcreate(partial, H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
-    H5Pclose(fapl);
+        rc = PG_FAIL(err, PG_ERUNTIME, "HDF5: cannot set up MPI-IO file access");
+    if (rc == PG_OK) {
+        run->file = H5Fcreate(run->partial, H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+        if (run->file < 0)
+            rc = PG_FAIL(err, PG_ERUNTIME, "cannot create %s", run->partial);
+    }
+    if (fapl >= 0)
+        H5Pclose(fapl);
     /* H5Fcreate is collective: agree on it before anything else */
-    int rc = pg_mpi_agree(comm, file < 0 ? PG_FAIL(err, PG_ERUNTIME, "cannot create %s", partial) : PG_OK,
-                          "creating the output file", err);
+    rc = pg_mpi_agree(comm, rc, "creating the output file", err);
     if (rc == PG_OK)
-        rc = write_file(file, job, plan, res, comm, err);
-    if (file >= 0) {
-        close_open_objects(file);
-        if (H5Fclose(file) < 0) {
-            /* HDF5 keeps a file whose close failed and crashes tearing it down later (in
-             * MPI_Finalize): report, remove the partial file and stop every rank now. */
-            if (rc == PG_OK)
-                PG_FAIL(err, PG_ERUNTIME, "HDF5: closing %s failed (disk full?)", partial);
-            pg_error_print(err);
-            unlink(partial);
-            fflush(stderr);
-            MPI_Abort(comm, PG_ERUNTIME);
+        rc = write_root_attributes(run->file, job, size, threads, comm, err);
+    if (rc == PG_OK)
+        rc = write_grid_and_design(run, err);
+    rc = pg_mpi_agree(comm, rc, "writing /time, /design and /coefficients", err);
+    if (rc == PG_OK)
+        rc = create_results(run, err);
+    rc = pg_mpi_agree(comm, rc, "creating /results", err);
+    if (rc != PG_OK) {
+        close_file(run, rc, comm, err);
+        if (run->rank == 0)
+            unlink(run->partial);
+        free_run(run);
+        return rc;
+    }
+    *out = run;
+    return PG_OK;
+}
+
+int pg_h5_point_done(void *ctx, int p, const pg_point_stats *st, pg_error *err)
+{
+    pg_h5_run *run = ctx;
+    const pg_job *job = run->job;
+    const pg_stats_layout *lay = &run->plan->layout;
+    const hsize_t row = (hsize_t)p;
+    const unsigned char one = 1;
+    long long n_valid = st->n_valid, diverged = job->realizations - st->n_valid;
+    if (write_rows(run->n_valid, H5T_NATIVE_LLONG, row, 1, &n_valid, err) ||
+        write_rows(run->diverged, H5T_NATIVE_LLONG, row, 1, &diverged, err))
+        return err->code;
+    const size_t field = (size_t)st->n_obs * st->n_out;
+    for (int k = 0; k < st->n_obs; ++k) {
+        const obs_datasets *d = &run->obs[k];
+        double peak_rms;
+        int i_peak;
+        pg_point_stats_ensemble(st, k, run->rms, run->mean, &peak_rms, &i_peak);
+        const double t_peak = i_peak >= 0 ? (double)i_peak * job->output_every * job->dt : NAN;
+        if (write_rows(d->peak_rms, H5T_NATIVE_DOUBLE, row, 1, &peak_rms, err) ||
+            write_rows(d->t_peak_rms, H5T_NATIVE_DOUBLE, row, 1, &t_peak, err) ||
+            write_rows(d->rms, H5T_NATIVE_DOUBLE, row, 1, run->rms, err) ||
+            write_rows(d->mean, H5T_NATIVE_DOUBLE, row, 1, run->mean, err))
+            return err->code;
+        if (job->samples > 0) {
+            for (int j = 0; j < job->samples; ++j)
+                memcpy(run->sample_rows + (size_t)j * st->n_out,
+                       st->samples + (size_t)j * field + (size_t)k * st->n_out, st->n_out * sizeof(double));
+            if (write_rows(d->samples, H5T_NATIVE_DOUBLE, row, 1, run->sample_rows, err))
+                return err->code;
         }
     }
-    rc = pg_mpi_agree(comm, rc, "writing the output file", err);
-    if (res->rank == 0) {
-        if (rc == PG_OK && rename(partial, path) != 0)
-            rc = PG_FAIL(err, PG_ERUNTIME, "cannot rename %s to %s", partial, path);
-        if (rc != PG_OK)
-            unlink(partial);
+    for (int f = 0; f < lay->n_fields; ++f) {
+        const field_datasets *d = &run->field[f];
+        double mean, se;
+        pg_point_stats_field_mean(st, f, &mean, &se);
+        if (write_rows(d->mean, H5T_NATIVE_DOUBLE, row, 1, &mean, err) ||
+            write_rows(d->mean_se, H5T_NATIVE_DOUBLE, row, 1, &se, err))
+            return err->code;
+        if (job->per_realization &&
+            write_rows(d->values, H5T_NATIVE_DOUBLE, row, 1, st->lane + (size_t)f * st->realizations, err))
+            return err->code;
     }
+    return write_rows(run->complete, H5T_NATIVE_UCHAR, row, 1, &one, err);
+}
+
+int pg_h5_close_run(pg_h5_run *run, int ok, double seconds, MPI_Comm comm, pg_error *err)
+{
+    int rc = ok ? PG_OK : PG_ERUNTIME;
+    if (PG_MPI(MPI_Bcast(&seconds, 1, MPI_DOUBLE, 0, comm), err) && rc == PG_OK)
+        rc = err->code;
+    rc = pg_mpi_agree(comm, rc, "the run", err);
+    if (rc == PG_OK) {
+        hid_t space = H5Screate(H5S_SCALAR);
+        hid_t attr = space < 0 ? -1 : H5Acreate2(run->file, "wall_seconds", H5T_IEEE_F64LE, space,
+                                                 H5P_DEFAULT, H5P_DEFAULT);
+        if (attr < 0 || H5Awrite(attr, H5T_NATIVE_DOUBLE, &seconds) < 0)
+            rc = PG_FAIL(err, PG_ERUNTIME, "HDF5: cannot write attribute wall_seconds");
+        if (attr >= 0)
+            H5Aclose(attr);
+        if (space >= 0)
+            H5Sclose(space);
+    }
+    close_file(run, rc, comm, err);
+    rc = pg_mpi_agree(comm, rc, "writing the output file", err);
+    if (run->rank == 0) {
+        if (rc == PG_OK && rename(run->partial, run->path) != 0)
+            rc = PG_FAIL(err, PG_ERUNTIME, "cannot rename %s to %s", run->partial, run->path);
+        if (rc != PG_OK)
+            unlink(run->partial);
+    }
+    free_run(run);
     return rc;
 }

@@ -1,10 +1,14 @@
-/* Job file sections: job, model, excitation, sweep, output (docs/job-file.md). */
+/* Job file sections: job, model, excitation, sweep, output (docs/job-file.md; every
+ * setting in docs/settings.md, generated from the schemas). */
 #include <math.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "core/srk.h"
 #include "job/job.h"
+#include "job/job_sections.h"
+#include "job/section.h"
 #include "job/settings.h"
 #include "job/sweep.h"
 
@@ -12,17 +16,6 @@
 #define PG_MAX_OUTPUT_TIMES 10000000
 
 static const char *const top_keys[] = {"job", "model", "excitation", "sweep", "output", NULL};
-static const char *const job_keys[] = {"name", "model", "seed", "realizations", "dt", "duration",
-                                       "output_every", "integrator", "block",
-                                       "common_random_numbers", NULL};
-static const char *const eb_keys[] = {"form", "modes", "mode", "positions", "n_outriggers", "L", "m",
-                                      "E", "I", "S", "gamma", "C_d", "r", "initial", "override", NULL};
-static const char *const override_single[] = {"gamma", "H", "beta", "V", NULL};
-static const char *const override_coupled[] = {"gamma", "kappa", NULL};
-static const char *const excitation_keys[] = {"type", "units", "S0", "omega_g", "zeta_g",
-                                              "envelope", NULL};
-static const char *const envelope_keys[] = {"type", "beta1", "beta2", NULL};
-static const char *const output_keys[] = {"per_realization", "samples", "divergence_bound", NULL};
 
 static int group_or_fail(const pg_cfg *c, const char *path, int required, config_setting_t **out,
                          pg_error *err)
@@ -36,30 +29,59 @@ static int group_or_fail(const pg_cfg *c, const char *path, int required, config
     return PG_OK;
 }
 
+/* A name that must be one of a registry's: the message lists them and suggests the nearest. */
+static int registry_choice(const pg_cfg *c, const config_setting_t *s, const char *value,
+                           const char *const *names, int n, pg_error *err)
+{
+    for (int i = 0; i < n; ++i)
+        if (strcmp(names[i], value) == 0)
+            return PG_OK;
+    char list[400] = "";
+    for (int i = 0; i < n; ++i) {
+        strncat(list, i ? ", " : "", sizeof list - strlen(list) - 1);
+        strncat(list, names[i], sizeof list - strlen(list) - 1);
+    }
+    const char *near = pg_nearest_name(value, names, n);
+    if (near)
+        return pg_setting_fail(c, s, err, "unknown value \"%s\"; did you mean \"%s\"? (one of: %s)", value,
+                               near, list);
+    return pg_setting_fail(c, s, err, "unknown value \"%s\" (one of: %s)", value, list);
+}
+
 static int load_job_section(const pg_cfg *c, pg_job *job, pg_error *err)
 {
     config_setting_t *g;
-    long seed = 0, out_every = 1, block = 256;
-    static const char *const integrators[] = {"kasdin_srk4", "euler_maruyama", "rk4", NULL};
-    static const char *const models[] = {"eb_outrigger", NULL};
-    snprintf(job->integrator, sizeof job->integrator, "kasdin_srk4");
-    job->common_random_numbers = 1;
-    if (group_or_fail(c, "job", 1, &g, err) || pg_settings_only(c, g, job_keys, err) ||
-        pg_get_string(c, g, "name", 1, job->name, sizeof job->name, err) ||
-        pg_get_choice(c, g, "model", 1, models, job->model, sizeof job->model, err) ||
-        pg_get_long(c, g, "seed", 1, 0, 0x7FFFFFFFFFFFFFFFL, &seed, err) ||
-        pg_get_long(c, g, "realizations", 1, 1, 0x7FFFFFFFL, &job->realizations, err) ||
-        pg_get_double(c, g, "dt", 1, 0.0, 1, NAN, &job->dt, err) ||
-        pg_get_double(c, g, "duration", 1, job->dt, 0, NAN, &job->duration, err) ||
-        pg_get_long(c, g, "output_every", 0, 1, 0x7FFFFFFFL, &out_every, err) ||
-        pg_get_choice(c, g, "integrator", 0, integrators, job->integrator, sizeof job->integrator, err) ||
-        pg_get_long(c, g, "block", 0, 1, 4096, &block, err) ||
-        pg_get_bool(c, g, "common_random_numbers", &job->common_random_numbers, err))
+    pg_job_settings js;
+    unsigned char given[32];
+    if (group_or_fail(c, "job", 1, &g, err) ||
+        pg_section_load(c, g, "job", &pg_job_schema, NULL, &js, given, err))
         return err->code;
+    const char *models[64], *integrators[16];
+    int n_models = 0, n_integrators = 0;
+    for (int i = 0; i < pg_model_type_count() && n_models < 64; ++i)
+        models[n_models++] = pg_model_type_at(i)->schema.name;
+    for (int i = 0; pg_srk_table_at(i) && n_integrators < 16; ++i)
+        integrators[n_integrators++] = pg_srk_table_at(i)->name;
+    if (registry_choice(c, config_setting_get_member(g, "model"), js.model, models, n_models, err) ||
+        (given[PG_JOB_INTEGRATOR] &&
+         registry_choice(c, config_setting_get_member(g, "integrator"), js.integrator, integrators,
+                         n_integrators, err)))
+        return err->code;
+    if (!(js.duration >= js.dt))
+        return pg_setting_fail(c, config_setting_get_member(g, "duration"), err, "must be >= %g (got %g)",
+                               js.dt, js.duration);
+    snprintf(job->name, sizeof job->name, "%s", js.name);
+    snprintf(job->model, sizeof job->model, "%s", js.model);
+    snprintf(job->integrator, sizeof job->integrator, "%s", js.integrator);
+    job->model_type = pg_model_type_find(js.model);
+    job->seed = (uint64_t)js.seed;
+    job->realizations = js.realizations;
+    job->dt = js.dt;
+    job->duration = js.duration;
+    job->output_every = (int)js.output_every;
+    job->block = js.block;
+    job->common_random_numbers = js.common_random_numbers;
     pg_setting_where(c, config_setting_get_member(g, "dt"), job->dt_where, sizeof job->dt_where);
-    job->seed = (uint64_t)seed;
-    job->output_every = (int)out_every;
-    job->block = (int)block;
     double steps = round(job->duration / job->dt);
     if (steps >= 4294967295.0)
         return pg_setting_fail(c, config_setting_get_member(g, "duration"), err,
@@ -78,165 +100,114 @@ static int load_job_section(const pg_cfg *c, pg_job *job, pg_error *err)
     return PG_OK;
 }
 
-static int copy_number(const pg_cfg *c, const config_setting_t *g, const char *key, double fallback,
-                       double lo, int lo_open, pg_params *prm, const char *name, pg_error *err)
+static int alloc_section(pg_section *sec, const char *path, const pg_schema *schema, pg_error *err)
 {
-    double v = fallback;
-    if (pg_get_double(c, g, key, 0, lo, lo_open, NAN, &v, err))
-        return err->code;
-    if (pg_params_set_numbers(prm, name, &v, 1))
-        return PG_FAIL(err, PG_ERUNTIME, "too many model parameters");
-    return PG_OK;
+    sec->path = path;
+    sec->schema = schema;
+    sec->base = pg_calloc(schema->params_size ? schema->params_size : 1, 1, err);
+    sec->given = sec->base ? pg_calloc((size_t)(schema->n_settings > 0 ? schema->n_settings : 1), 1, err) : NULL;
+    return sec->given ? PG_OK : PG_ERUNTIME;
 }
 
 static int load_model_section(const pg_cfg *c, pg_job *job, pg_error *err)
 {
     config_setting_t *g;
-    static const char *const forms[] = {"single_mode", "coupled", NULL};
-    long modes = 5;
-    snprintf(job->form, sizeof job->form, "single_mode");
-    if (group_or_fail(c, "model", 1, &g, err) || pg_settings_only(c, g, eb_keys, err) ||
-        pg_get_choice(c, g, "form", 0, forms, job->form, sizeof job->form, err) ||
-        pg_get_long(c, g, "modes", 0, 1, 5, &modes, err))
+    pg_section *sec = &job->section[PG_SECTION_MODEL];
+    if (group_or_fail(c, "model", 1, &g, err) ||
+        alloc_section(sec, "model", &job->model_type->schema, err))
         return err->code;
-    job->modes = (int)modes;
-    pg_params *prm = &job->model_params;
-    double dmodes = (double)modes;
-    if (pg_params_set_string(prm, "form", job->form) || pg_params_set_numbers(prm, "modes", &dmodes, 1))
-        return PG_FAIL(err, PG_ERUNTIME, "too many model parameters");
-    /* beam data: thesis Table 3.1; C_d and r are this project's documented choice */
-    if (copy_number(c, g, "L", 20.78, 0.0, 1, prm, "L", err) ||
-        copy_number(c, g, "m", 760.0, 0.0, 1, prm, "m", err) ||
-        copy_number(c, g, "E", 12.0e6, 0.0, 1, prm, "E", err) ||
-        copy_number(c, g, "I", 0.667, 0.0, 1, prm, "I", err) ||
-        copy_number(c, g, "S", 2.9, 0.0, 1, prm, "S", err) ||
-        copy_number(c, g, "gamma", 0.009, 0.0, 0, prm, "gamma", err) ||
-        copy_number(c, g, "C_d", 5000.0, 0.0, 0, prm, "C_d", err) ||
-        copy_number(c, g, "r", 2.0, 0.0, 1, prm, "r", err))
-        return err->code;
-
-    const int coupled = strcmp(job->form, "coupled") == 0;
-    const int n_state = coupled ? 2 * job->modes : 2;
-    config_setting_t *init = config_setting_get_member(g, "initial");
-    if (init) {
-        double v[PG_PARAM_MAX_VALUES];
-        int n = 0;
-        if (pg_get_numbers(c, init, v, PG_PARAM_MAX_VALUES, &n, err))
-            return err->code;
-        if (n != n_state)
-            return pg_setting_fail(c, init, err, "needs %d values (%s) for form = \"%s\", got %d", n_state,
-                                   coupled ? "theta_1..theta_M, then their rates" : "theta, theta_dot",
-                                   job->form, n);
-        if (pg_params_set_numbers(prm, "initial", v, n))
-            return pg_setting_fail(c, init, err, "at most %d values", PG_PARAM_MAX_VALUES);
-    }
-    config_setting_t *ov;
-    if (group_or_fail(c, "model.override", 0, &ov, err))
-        return err->code;
-    if (ov) {
-        const char *const *allowed = coupled ? override_coupled : override_single;
-        if (pg_settings_only(c, ov, allowed, err))
-            return err->code;
-        for (int i = 0; allowed[i]; ++i) {
-            if (!config_setting_get_member(ov, allowed[i]))
-                continue;
-            char name[48];
-            snprintf(name, sizeof name, "override.%s", allowed[i]);
-            int nonneg = strcmp(allowed[i], "gamma") == 0 || strcmp(allowed[i], "H") == 0;
-            if (copy_number(c, ov, allowed[i], 0.0, nonneg ? 0.0 : NAN, 0, prm, name, err))
-                return err->code;
-        }
-    }
-    return PG_OK;
+    return pg_section_load(c, g, "model", sec->schema, NULL, sec->base, sec->given, err);
 }
 
 static int load_excitation_section(const pg_cfg *c, pg_job *job, pg_error *err)
 {
     config_setting_t *g, *env;
-    static const char *const types[] = {"kanai_tajimi", "none", NULL};
-    static const char *const units[] = {"SI", "dimensionless", NULL};
-    static const char *const envelopes[] = {"shinozuka_sato", "none", NULL};
-    char type[32] = "", unit[32] = "SI", env_type[32] = "none";
-    pg_excitation *ex = &job->excitation;
-    memset(ex, 0, sizeof *ex);
-    pg_envelope_none(&ex->envelope);
-    if (group_or_fail(c, "excitation", 1, &g, err) || pg_settings_only(c, g, excitation_keys, err) ||
-        pg_get_choice(c, g, "type", 1, types, type, sizeof type, err) ||
-        pg_get_choice(c, g, "units", 0, units, unit, sizeof unit, err))
+    char type[64] = "", units[32] = "SI";
+    if (group_or_fail(c, "excitation", 1, &g, err) ||
+        pg_get_string(c, g, "type", 1, type, sizeof type, err) ||
+        pg_get_string(c, g, "units", 0, units, sizeof units, err))
         return err->code;
-    job->units_si = strcmp(unit, "SI") == 0;
-    if (strcmp(type, "none") == 0) {
-        ex->kind = PG_EXCITATION_NONE;
-        static const char *const none_keys[] = {"type", "units", NULL};
-        return pg_settings_only(c, g, none_keys, err);
-    }
-    ex->kind = PG_EXCITATION_KANAI_TAJIMI;
-    if (pg_get_double(c, g, "S0", 1, 0.0, 0, NAN, &ex->S0, err) ||
-        pg_get_double(c, g, "omega_g", 1, 0.0, 1, NAN, &ex->omega_g, err) ||
-        pg_get_double(c, g, "zeta_g", 1, 0.0, 1, NAN, &ex->zeta_g, err) ||
-        group_or_fail(c, "excitation.envelope", 0, &env, err))
+    const char *names[64];
+    int n = 0;
+    for (int i = 0; i < pg_excitation_type_count() && n < 64; ++i)
+        names[n++] = pg_excitation_type_at(i)->schema.name;
+    if (registry_choice(c, config_setting_get_member(g, "type"), type, names, n, err))
         return err->code;
-    if (env) {
-        double b1 = 0, b2 = 0;
-        if (pg_settings_only(c, env, envelope_keys, err) ||
-            pg_get_choice(c, env, "type", 1, envelopes, env_type, sizeof env_type, err))
-            return err->code;
-        if (strcmp(env_type, "shinozuka_sato") == 0) {
-            if (pg_get_double(c, env, "beta1", 1, 0.0, 1, NAN, &b1, err) ||
-                pg_get_double(c, env, "beta2", 1, 0.0, 1, NAN, &b2, err))
-                return err->code;
-            if (!(b2 > b1))
-                return pg_setting_fail(c, config_setting_get_member(env, "beta2"), err,
-                                       "must be > beta1 = %g (got %g)", b1, b2);
-            pg_envelope_shinozuka_sato(&ex->envelope, b1, b2);
-        } else {
-            static const char *const none_keys[] = {"type", NULL};
-            if (pg_settings_only(c, env, none_keys, err))
-                return err->code;
-        }
-    }
-    return PG_OK;
+    static const char *const unit_names[] = {"SI", "dimensionless"};
+    if (config_setting_get_member(g, "units") &&
+        registry_choice(c, config_setting_get_member(g, "units"), units, unit_names, 2, err))
+        return err->code;
+    job->units_si = strcmp(units, "SI") == 0;
+    job->excitation_type = pg_excitation_type_find(type);
+    static const char *const reserved_env[] = {"type", "units", "envelope", NULL};
+    static const char *const reserved_plain[] = {"type", "units", NULL};
+    const int uses_envelope = job->excitation_type->uses_envelope;
+    pg_section *sec = &job->section[PG_SECTION_EXCITATION];
+    if (alloc_section(sec, "excitation", &job->excitation_type->schema, err) ||
+        pg_section_load(c, g, "excitation", sec->schema, uses_envelope ? reserved_env : reserved_plain,
+                        sec->base, sec->given, err))
+        return err->code;
+    if (!uses_envelope)
+        return PG_OK;
+    char env_type[64] = "none";
+    if (group_or_fail(c, "excitation.envelope", 0, &env, err) ||
+        (env && pg_get_string(c, env, "type", 1, env_type, sizeof env_type, err)))
+        return err->code;
+    n = 0;
+    for (int i = 0; i < pg_envelope_type_count() && n < 64; ++i)
+        names[n++] = pg_envelope_type_at(i)->schema.name;
+    if (env && registry_choice(c, config_setting_get_member(env, "type"), env_type, names, n, err))
+        return err->code;
+    job->envelope_type = pg_envelope_type_find(env_type);
+    static const char *const reserved_type[] = {"type", NULL};
+    sec = &job->section[PG_SECTION_ENVELOPE];
+    if (alloc_section(sec, "excitation.envelope", &job->envelope_type->schema, err))
+        return err->code;
+    return pg_section_load(c, env, "excitation.envelope", sec->schema, reserved_type, sec->base,
+                           sec->given, err);
 }
 
 static int load_output_section(const pg_cfg *c, pg_job *job, pg_error *err)
 {
     config_setting_t *g;
-    long samples = 0;
-    job->per_realization = 1;
-    job->divergence_bound = 1.0e3;
-    if (group_or_fail(c, "output", 0, &g, err))
+    pg_output_settings os;
+    unsigned char given[16];
+    if (group_or_fail(c, "output", 0, &g, err) ||
+        pg_section_load(c, g, "output", &pg_output_schema, NULL, &os, given, err))
         return err->code;
-    if (!g)
-        return PG_OK;
-    if (pg_settings_only(c, g, output_keys, err) ||
-        pg_get_bool(c, g, "per_realization", &job->per_realization, err) ||
-        pg_get_long(c, g, "samples", 0, 0, job->realizations, &samples, err) ||
-        pg_get_double(c, g, "divergence_bound", 0, 0.0, 1, NAN, &job->divergence_bound, err))
-        return err->code;
-    job->samples = (int)samples;
-    return PG_OK;
-}
-
-static int check_outrigger_count(const pg_cfg *c, const pg_job *job, pg_error *err)
-{
-    config_setting_t *s = config_lookup(&c->cfg, "model.n_outriggers");
-    long n = 0;
-    if (!s)
-        return PG_OK;
-    if (pg_get_long(c, config_setting_parent(s), "n_outriggers", 1, 1, PG_MAX_OUTRIGGERS, &n, err))
-        return err->code;
-    for (int p = 0; p < job->n_points; ++p)
-        if (job->points[p].n_outriggers != n)
-            return pg_setting_fail(c, s, err, "N = %ld, but design point %d has %d outrigger position%s",
-                                   n, p, job->points[p].n_outriggers,
-                                   job->points[p].n_outriggers == 1 ? "" : "s");
+    if (os.samples > job->realizations)
+        return pg_setting_fail(c, config_setting_get_member(g, "samples"), err,
+                               "must be in 0..%ld (job.realizations; got %ld)", job->realizations,
+                               os.samples);
+    job->per_realization = os.per_realization;
+    job->samples = (int)os.samples;
+    job->divergence_bound = os.divergence_bound;
     return PG_OK;
 }
 
 static int check_integrator(const pg_cfg *c, const pg_job *job, pg_error *err)
 {
     const pg_srk_table *tab = pg_srk_table_find(job->integrator);
-    if (!tab->stochastic && pg_excitation_n_noise(&job->excitation) > 0)
+    const pg_section *ex = &job->section[PG_SECTION_EXCITATION];
+    int noisy = 0;
+    /* a deterministic table cannot integrate a noise: whether there is one is decided by
+     * the excitation at set-up; its S0-like settings are checked at every point there */
+    if (!tab->stochastic) {
+        pg_time_map tm = {.si = 0, .time_scale = 1.0, .accel_unit = 1.0};
+        void *params = pg_calloc(ex->schema->params_size ? ex->schema->params_size : 1, 1, err);
+        if (!params)
+            return err->code;
+        for (int p = 0; p < job->n_points && !noisy; ++p) {
+            pg_excitation e;
+            pg_job_point_params(job, p, PG_SECTION_EXCITATION, params);
+            pg_error ignore;
+            if (pg_excitation_setup(job->excitation_type, params, NULL, NULL, &tm, &e, &ignore) == PG_OK)
+                noisy = e.n_noise > 0;
+            pg_excitation_free(&e);
+        }
+        free(params);
+    }
+    if (noisy)
         return pg_setting_fail(c, config_lookup(&c->cfg, "job.integrator"), err,
                                "%s is deterministic; use it with excitation.type = \"none\" or S0 = 0",
                                job->integrator);
@@ -272,7 +243,7 @@ int pg_job_load(pg_job *job, const char *path, int n_set, char *const *set, pg_e
     if (rc == PG_OK)
         rc = pg_sweep_expand(&c, job, err);
     if (rc == PG_OK)
-        rc = check_outrigger_count(&c, job, err);
+        rc = pg_sweep_check_points(&c, job, err);
     if (rc == PG_OK)
         rc = check_integrator(&c, job, err);
     if (rc == PG_OK) {
@@ -288,8 +259,16 @@ int pg_job_load(pg_job *job, const char *path, int n_set, char *const *set, pg_e
 
 void pg_job_free(pg_job *job)
 {
-    free(job->points);
+    for (int s = 0; s < PG_SECTION_COUNT; ++s) {
+        free(job->section[s].base);
+        free(job->section[s].given);
+    }
+    for (int a = 0; a < job->n_axes; ++a) {
+        free(job->axes[a].values);
+        free(job->axes[a].lengths);
+    }
+    free(job->axes);
+    free(job->dim_count);
     free(job->job_text);
-    job->points = NULL;
-    job->job_text = NULL;
+    memset(job, 0, sizeof *job);
 }

@@ -1,238 +1,360 @@
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "job/section.h"
 #include "job/sweep.h"
 
-#define MAX_AXIS_VALUES 4096
-#define MAX_AXES 4
+#define MAX_AXIS_VALUES 100000
+#define MAX_POINTS 1000000
+#define MAX_AXES 32
 
-typedef enum { AXIS_POSITION, AXIS_POSITIONS, AXIS_MODE } axis_kind;
+typedef struct sweep_builder {
+    const pg_cfg *c;
+    pg_job *job;
+    int zip_dim;       /* the dimension of the zip group, -1 until its first axis */
+    int zip_first;     /* axis index of the zip group's first axis */
+} sweep_builder;
 
-typedef struct axis {
-    axis_kind kind;
-    int count;
-    /* AXIS_POSITION / AXIS_MODE: value[i]; AXIS_POSITIONS: n[i] positions in pos[i][] */
-    double *value;
-    int *n;
-    double (*pos)[PG_MAX_OUTRIGGERS];
-} axis;
-
-static int check_position(const pg_cfg *c, const config_setting_t *s, double x, pg_error *err)
+/* Decimal places of x (0..12), or -1 when it has more (a value like 1/3). */
+static int decimals(double x)
 {
-    if (!(x > 0.0 && x <= 1.0))
-        return pg_setting_fail(c, s, err, "outrigger position x/L = %g is outside (0, 1]", x);
-    return PG_OK;
-}
-
-/* A numeric axis: an array of values or a { from; to; step; } range (inclusive). */
-static int numeric_axis(const pg_cfg *c, const config_setting_t *s, int integer, axis *ax,
-                        pg_error *err)
-{
-    ax->value = pg_calloc(MAX_AXIS_VALUES, sizeof(double), err);
-    if (!ax->value)
-        return err->code;
-    if (config_setting_type(s) == CONFIG_TYPE_GROUP) {
-        static const char *const keys[] = {"from", "to", "step", NULL};
-        double from = 0, to = 0, step = 0;
-        if (pg_settings_only(c, s, keys, err) ||
-            pg_get_double(c, s, "from", 1, NAN, 0, NAN, &from, err) ||
-            pg_get_double(c, s, "to", 1, from, 0, NAN, &to, err) ||
-            pg_get_double(c, s, "step", 1, 0.0, 1, NAN, &step, err))
-            return err->code;
-        double span = (to - from) / step;
-        if (span + 1 > MAX_AXIS_VALUES)
-            return pg_setting_fail(c, s, err, "range has more than %d values", MAX_AXIS_VALUES);
-        ax->count = (int)floor(span + 1e-9) + 1;
-        for (int i = 0; i < ax->count; ++i)
-            ax->value[i] = from + i * step;
-        /* from + n*step can overshoot `to` by an ulp (0.09 + 13*0.07 > 1.0): the last value
-         * is `to` itself when the range ends there */
-        if (fabs(ax->value[ax->count - 1] - to) <= 1e-9 * step)
-            ax->value[ax->count - 1] = to;
-    } else {
-        int n = 0;
-        if (config_setting_type(s) != CONFIG_TYPE_ARRAY && config_setting_type(s) != CONFIG_TYPE_LIST)
-            return pg_setting_fail(c, s, err, "must be an array [a, b, ...] or a range { from; to; step; }");
-        if (config_setting_length(s) == 0)
-            return pg_setting_fail(c, s, err, "is empty");
-        if (pg_get_numbers(c, s, ax->value, MAX_AXIS_VALUES, &n, err))
-            return err->code;
-        ax->count = n;
+    double scale = 1.0;
+    for (int d = 0; d <= 12; ++d, scale *= 10.0) {
+        const double y = x * scale;
+        if (fabs(y - round(y)) <= 1e-9 * fmax(1.0, fabs(y)))
+            return d;
     }
-    for (int i = 0; integer && i < ax->count; ++i)
-        if (ax->value[i] != floor(ax->value[i]))
-            return pg_setting_fail(c, s, err, "must hold integers (got %g)", ax->value[i]);
+    return -1;
+}
+
+static int range_values(const sweep_builder *b, const config_setting_t *s, const pg_setting *spec,
+                        pg_axis *ax, pg_error *err)
+{
+    const pg_cfg *c = b->c;
+    if (spec->kind != PG_SET_REAL && spec->kind != PG_SET_INT && spec->kind != PG_SET_REALS)
+        return pg_setting_fail(c, s, err, "a range { from; to; step; } needs a numeric setting");
+    static const char *const keys[] = {"from", "to", "step", NULL};
+    double from = 0, to = 0, step = 0;
+    if (pg_settings_only(c, s, keys, err) || pg_get_double(c, s, "from", 1, NAN, 0, NAN, &from, err) ||
+        pg_get_double(c, s, "to", 1, from, 0, NAN, &to, err) ||
+        pg_get_double(c, s, "step", 1, 0.0, 1, NAN, &step, err))
+        return err->code;
+    const double span = (to - from) / step;
+    if (span + 1 > MAX_AXIS_VALUES)
+        return pg_setting_fail(c, s, err, "range has more than %d values", MAX_AXIS_VALUES);
+    ax->count = (int)floor(span + 1e-9) + 1;
+    ax->values = pg_calloc((size_t)ax->count * ax->width, sizeof(double), err);
+    ax->lengths = ax->values ? pg_calloc((size_t)ax->count, sizeof(int), err) : NULL;
+    if (!ax->lengths)
+        return err->code;
+    /* from + k step carries the binary error of step (0.1 + 2*0.1 = 0.30000000000000004):
+     * values are rounded to the decimals the range was written with */
+    const int df = decimals(from), ds = decimals(step);
+    const int d = df < 0 || ds < 0 ? -1 : (df > ds ? df : ds);
+    for (int i = 0; i < ax->count; ++i) {
+        double v = from + i * step;
+        if (d >= 0)
+            v = round(v * pow(10.0, d)) / pow(10.0, d);
+        if (i == ax->count - 1 && fabs(v - to) <= 1e-9 * step)
+            v = to;
+        for (int k = 1; k < ax->width; ++k)
+            ax->values[(size_t)i * ax->width + k] = NAN;
+        ax->values[(size_t)i * ax->width] = v;
+        ax->lengths[i] = 1;
+        if (pg_setting_check_number(c, s, spec, v, err))
+            return err->code;
+    }
     return PG_OK;
 }
 
-static int positions_axis(const pg_cfg *c, const config_setting_t *s, axis *ax, pg_error *err)
+static int list_values(const sweep_builder *b, const config_setting_t *s, const pg_setting *spec,
+                       pg_axis *ax, pg_error *err)
 {
-    int t = config_setting_type(s);
-    if (t != CONFIG_TYPE_LIST && t != CONFIG_TYPE_ARRAY)
-        return pg_setting_fail(c, s, err, "must be a list of arrays, e.g. ([0.277, 0.379], [0.9])");
-    int len = config_setting_length(s);
-    if (len == 0 || len > MAX_AXIS_VALUES)
-        return pg_setting_fail(c, s, err, "must hold 1..%d position arrays", MAX_AXIS_VALUES);
-    ax->count = len;
-    ax->n = pg_calloc((size_t)len, sizeof *ax->n, err);
-    ax->pos = ax->n ? pg_calloc((size_t)len, sizeof *ax->pos, err) : NULL;
-    if (!ax->pos)
+    const pg_cfg *c = b->c;
+    const int t = config_setting_type(s);
+    if (t != CONFIG_TYPE_ARRAY && t != CONFIG_TYPE_LIST)
+        return pg_setting_fail(c, s, err, "must be an array [a, b, ...], a list ([a], [b, c]) or a range "
+                               "{ from; to; step; }");
+    ax->count = config_setting_length(s);
+    if (ax->count == 0)
+        return pg_setting_fail(c, s, err, "is empty");
+    if (ax->count > MAX_AXIS_VALUES)
+        return pg_setting_fail(c, s, err, "has more than %d values", MAX_AXIS_VALUES);
+    ax->values = pg_calloc((size_t)ax->count * ax->width, sizeof(double), err);
+    ax->lengths = ax->values ? pg_calloc((size_t)ax->count, sizeof(int), err) : NULL;
+    if (!ax->lengths)
         return err->code;
-    for (int i = 0; i < len; ++i) {
+    for (int i = 0; i < ax->count; ++i) {
         const config_setting_t *e = config_setting_get_elem(s, (unsigned)i);
-        if (config_setting_type(e) != CONFIG_TYPE_ARRAY && config_setting_type(e) != CONFIG_TYPE_LIST)
-            return pg_setting_fail(c, e, err, "must be an array of positions [x1, x2, ...]");
-        int n = config_setting_length(e);
-        if (n < 1 || n > PG_MAX_OUTRIGGERS)
-            return pg_setting_fail(c, e, err, "N = %d outriggers; N must be 1..%d", n, PG_MAX_OUTRIGGERS);
-        if (pg_get_numbers(c, e, ax->pos[i], PG_MAX_OUTRIGGERS, &ax->n[i], err))
+        double *v = ax->values + (size_t)i * ax->width;
+        for (int k = 0; k < ax->width; ++k)
+            v[k] = NAN;
+        if (spec->kind == PG_SET_STRING)
+            return pg_setting_fail(c, s, err, "a text setting cannot be swept");
+        if (pg_setting_parse(c, e, spec, v, &ax->lengths[i], NULL, err))
             return err->code;
-        for (int k = 0; k < n; ++k)
-            if (check_position(c, config_setting_get_elem(e, (unsigned)k), ax->pos[i][k], err))
-                return err->code;
     }
     return PG_OK;
 }
 
-static void free_axes(axis *axes, int n)
+static int add_axis(sweep_builder *b, const config_setting_t *s, pg_section_id section, int idx,
+                    int in_zip, pg_error *err)
 {
-    for (int i = 0; i < n; ++i) {
-        free(axes[i].value);
-        free(axes[i].n);
-        free(axes[i].pos);
+    const pg_cfg *c = b->c;
+    pg_job *job = b->job;
+    const pg_section *sec = &job->section[section];
+    const pg_setting *spec = &sec->schema->settings[idx];
+    if (spec->flags & PG_NOT_SWEPT)
+        return pg_setting_fail(c, s, err, "%s.%s fixes the shape of the problem and cannot be swept",
+                               sec->path, spec->name);
+    for (int a = 0; a < job->n_axes; ++a)
+        if (job->axes[a].section == section && job->axes[a].setting == idx)
+            return pg_setting_fail(c, s, err, "%s.%s is swept twice (also at %s)", sec->path, spec->name,
+                                   job->axes[a].where);
+    if (job->n_axes == MAX_AXES)
+        return pg_setting_fail(c, s, err, "at most %d sweep axes", MAX_AXES);
+    pg_axis *ax = &job->axes[job->n_axes++];
+    memset(ax, 0, sizeof *ax);
+    snprintf(ax->path, sizeof ax->path, "%s.%s", sec->path, spec->name);
+    pg_setting_where(c, s, ax->where, sizeof ax->where);
+    ax->section = section;
+    ax->setting = idx;
+    ax->width = spec->kind == PG_SET_REALS ? spec->max_count : 1;
+    if ((config_setting_type(s) == CONFIG_TYPE_GROUP ? range_values(b, s, spec, ax, err)
+                                                      : list_values(b, s, spec, ax, err)))
+        return err->code;
+    if (in_zip) {
+        if (b->zip_dim < 0) {
+            b->zip_dim = job->n_dims++;
+            b->zip_first = job->n_axes - 1;
+        } else if (ax->count != job->axes[b->zip_first].count) {
+            return pg_setting_fail(c, s, err, "zipped axes vary together and need as many values: %d "
+                                   "here, %d in %s", ax->count, job->axes[b->zip_first].count,
+                                   job->axes[b->zip_first].path);
+        }
+        ax->dim = b->zip_dim;
+    } else {
+        ax->dim = job->n_dims++;
     }
+    return PG_OK;
 }
 
-static int build_axes(const pg_cfg *c, const config_setting_t *sweep, const pg_job *job,
-                      axis *axes, int *n_axes, pg_error *err)
+static int unknown_axis(const sweep_builder *b, const config_setting_t *s, const pg_schema *schema,
+                        const char *full, pg_error *err)
 {
-    *n_axes = 0;
-    int have_positions = 0;
-    for (int i = 0; sweep && i < config_setting_length(sweep); ++i) {
-        const config_setting_t *s = config_setting_get_elem(sweep, (unsigned)i);
+    const char *names[128];
+    int n = 0;
+    for (int i = 0; i < schema->n_settings && n < 128; ++i)
+        names[n++] = schema->settings[i].name;
+    const char *near = pg_nearest_name(full, names, n);
+    if (near)
+        return pg_setting_fail(b->c, s, err, "unknown sweep axis: %s has no setting '%s'; did you mean '%s'?",
+                               schema->name, full, near);
+    return pg_setting_fail(b->c, s, err, "unknown sweep axis: %s has no setting '%s' (pagoda settings %s "
+                           "lists them)", schema->name, full, schema->name);
+}
+
+static int is_prefix_of_setting(const pg_schema *schema, const char *full)
+{
+    const size_t len = strlen(full);
+    for (int i = 0; i < schema->n_settings; ++i)
+        if (strncmp(schema->settings[i].name, full, len) == 0 && schema->settings[i].name[len] == '.')
+            return 1;
+    return 0;
+}
+
+/* One member of a section's sweep group (or of a nested group of it, at prefix). */
+static int walk_section(sweep_builder *b, const config_setting_t *g, pg_section_id section,
+                        const char *prefix, int in_zip, pg_error *err)
+{
+    const pg_section *sec = &b->job->section[section];
+    for (int i = 0; i < config_setting_length(g); ++i) {
+        const config_setting_t *s = config_setting_get_elem(g, (unsigned)i);
         const char *name = config_setting_name(s);
-        axis *ax = &axes[(*n_axes)++];
-        memset(ax, 0, sizeof *ax);
-        if (strcmp(name, "position") == 0 || strcmp(name, "positions") == 0) {
-            if (have_positions)
-                return pg_setting_fail(c, s, err, "position and positions cannot both be swept");
-            have_positions = 1;
-            if (strcmp(name, "position") == 0) {
-                ax->kind = AXIS_POSITION;
-                if (numeric_axis(c, s, 0, ax, err))
-                    return err->code;
-                for (int k = 0; k < ax->count; ++k)
-                    if (check_position(c, s, ax->value[k], err))
-                        return err->code;
-            } else {
-                ax->kind = AXIS_POSITIONS;
-                if (positions_axis(c, s, ax, err))
-                    return err->code;
-            }
-        } else if (strcmp(name, "mode") == 0) {
-            ax->kind = AXIS_MODE;
-            if (strcmp(job->form, "single_mode") != 0)
-                return pg_setting_fail(c, s, err, "a mode sweep needs model.form = \"single_mode\"");
-            if (numeric_axis(c, s, 1, ax, err))
+        char full[128];
+        snprintf(full, sizeof full, "%s%s%s", prefix, prefix[0] ? "." : "", name);
+        if (section == PG_SECTION_EXCITATION && !prefix[0] && strcmp(name, "envelope") == 0 &&
+            config_setting_type(s) == CONFIG_TYPE_GROUP) {
+            if (!b->job->section[PG_SECTION_ENVELOPE].schema)
+                return pg_setting_fail(b->c, s, err, "this excitation takes no envelope");
+            if (walk_section(b, s, PG_SECTION_ENVELOPE, "", in_zip, err))
                 return err->code;
-            for (int k = 0; k < ax->count; ++k)
-                if (ax->value[k] < 1 || ax->value[k] > job->modes)
-                    return pg_setting_fail(c, s, err, "mode %g is outside 1..model.modes = %d",
-                                           ax->value[k], job->modes);
+            continue;
+        }
+        const int idx = pg_schema_find(sec->schema, full);
+        if (idx >= 0) {
+            if (add_axis(b, s, section, idx, in_zip, err))
+                return err->code;
+        } else if (config_setting_type(s) == CONFIG_TYPE_GROUP && is_prefix_of_setting(sec->schema, full)) {
+            if (walk_section(b, s, section, full, in_zip, err))
+                return err->code;
         } else {
-            return pg_setting_fail(c, s, err, "unknown sweep axis (allowed: position, positions, mode)");
+            return unknown_axis(b, s, sec->schema, full, err);
         }
     }
     return PG_OK;
 }
 
-/* Fixed settings for what is not swept: model.positions, model.mode. */
-static int base_point(const pg_cfg *c, const config_setting_t *model, const pg_job *job,
-                      int need_positions, pg_point *base, pg_error *err)
+/* A top-level member of sweep (or of sweep.zip). */
+static int walk_member(sweep_builder *b, const config_setting_t *s, int in_zip, pg_error *err)
 {
-    memset(base, 0, sizeof *base);
-    base->mode = 1;
-    long mode = 1;
-    if (pg_get_long(c, model, "mode", 0, 1, job->modes, &mode, err))
-        return err->code;
-    base->mode = strcmp(job->form, "single_mode") == 0 ? (int)mode : 0;
-    if (!need_positions)
+    const char *name = config_setting_name(s);
+    const int group = config_setting_type(s) == CONFIG_TYPE_GROUP;
+    if (group && strcmp(name, "model") == 0)
+        return walk_section(b, s, PG_SECTION_MODEL, "", in_zip, err);
+    if (group && strcmp(name, "excitation") == 0)
+        return walk_section(b, s, PG_SECTION_EXCITATION, "", in_zip, err);
+    if (strcmp(name, "zip") == 0) {
+        if (in_zip || !group)
+            return pg_setting_fail(b->c, s, err, "zip must be one group { ... } directly in sweep");
+        for (int i = 0; i < config_setting_length(s); ++i)
+            if (walk_member(b, config_setting_get_elem(s, (unsigned)i), 1, err))
+                return err->code;
         return PG_OK;
-    const config_setting_t *s = model ? config_setting_get_member(model, "positions") : NULL;
-    if (!s)
-        return PG_FAIL(err, PG_EINPUT, "%s: sweep.position, sweep.positions or model.positions must "
-                       "give the outrigger positions", c->file);
-    int t = config_setting_type(s);
-    int n = config_setting_length(s);
-    if ((t == CONFIG_TYPE_ARRAY || t == CONFIG_TYPE_LIST) && (n < 1 || n > PG_MAX_OUTRIGGERS))
-        return pg_setting_fail(c, s, err, "N = %d outriggers; N must be 1..%d", n, PG_MAX_OUTRIGGERS);
-    if (pg_get_numbers(c, s, base->position, PG_MAX_OUTRIGGERS, &base->n_outriggers, err))
-        return err->code;
-    for (int k = 0; k < base->n_outriggers; ++k)
-        if (check_position(c, s, base->position[k], err))
-            return err->code;
-    return PG_OK;
+    }
+    const pg_model_type *mt = b->job->model_type;
+    const char *target = name;
+    for (int i = 0; mt->sweep_aliases && mt->sweep_aliases[i]; i += 2)
+        if (strcmp(mt->sweep_aliases[i], name) == 0)
+            target = mt->sweep_aliases[i + 1];
+    const int idx = pg_schema_find(&mt->schema, target);
+    if (idx < 0)
+        return pg_setting_fail(b->c, s, err, "unknown sweep axis (sweep axes are settings of the model: "
+                               "sweep.model.X or sweep.X, the excitation: sweep.excitation.X, or a zip group)");
+    return add_axis(b, s, PG_SECTION_MODEL, idx, in_zip, err);
 }
 
 int pg_sweep_expand(const pg_cfg *c, pg_job *job, pg_error *err)
 {
     const config_setting_t *sweep = config_lookup(&c->cfg, "sweep");
-    const config_setting_t *model = config_lookup(&c->cfg, "model");
     if (sweep && config_setting_type(sweep) != CONFIG_TYPE_GROUP)
         return pg_setting_fail(c, sweep, err, "must be a group { ... }");
-    axis axes[MAX_AXES];
-    int n_axes = 0, rc;
-    if (sweep && config_setting_length(sweep) > MAX_AXES)
-        return pg_setting_fail(c, sweep, err, "at most %d axes", MAX_AXES);
-    rc = build_axes(c, sweep, job, axes, &n_axes, err);
-    int need_positions = 1;
-    for (int a = 0; a < n_axes; ++a)
-        if (axes[a].kind != AXIS_MODE)
-            need_positions = 0;
-    pg_point base;
-    if (rc == PG_OK)
-        rc = base_point(c, model, job, need_positions, &base, err);
+    job->axes = pg_calloc(MAX_AXES, sizeof *job->axes, err);
+    job->dim_count = job->axes ? pg_calloc(MAX_AXES, sizeof *job->dim_count, err) : NULL;
+    if (!job->dim_count)
+        return err->code;
+    sweep_builder b = {.c = c, .job = job, .zip_dim = -1, .zip_first = -1};
+    for (int i = 0; sweep && i < config_setting_length(sweep); ++i)
+        if (walk_member(&b, config_setting_get_elem(sweep, (unsigned)i), 0, err))
+            return err->code;
+    for (int a = 0; a < job->n_axes; ++a)
+        job->dim_count[job->axes[a].dim] = job->axes[a].count;
     long total = 1;
-    for (int a = 0; rc == PG_OK && a < n_axes; ++a) {
-        total *= axes[a].count;
-        if (total > 1000000)
-            rc = PG_FAIL(err, PG_EINPUT, "%s: sweep: more than 10^6 design points", c->file);
+    for (int d = 0; d < job->n_dims; ++d) {
+        total *= job->dim_count[d];
+        if (total > MAX_POINTS)
+            return PG_FAIL(err, PG_EINPUT, "%s: sweep: more than %d design points", c->file, MAX_POINTS);
     }
-    if (rc == PG_OK) {
-        job->points = pg_calloc((size_t)total, sizeof *job->points, err);
-        rc = job->points ? PG_OK : err->code;
+    job->n_points = (int)total;
+    return PG_OK;
+}
+
+int pg_job_axis_index(const pg_job *job, int p, int a)
+{
+    const int d = job->axes[a].dim;
+    long stride = 1;
+    for (int k = d + 1; k < job->n_dims; ++k)
+        stride *= job->dim_count[k];
+    return (int)((p / stride) % job->dim_count[d]);
+}
+
+void pg_job_point_params(const pg_job *job, int p, pg_section_id section, void *out)
+{
+    const pg_section *sec = &job->section[section];
+    memcpy(out, sec->base, sec->schema->params_size);
+    for (int a = 0; a < job->n_axes; ++a) {
+        const pg_axis *ax = &job->axes[a];
+        if (ax->section != section)
+            continue;
+        const int i = pg_job_axis_index(job, p, a);
+        pg_setting_store(&sec->schema->settings[ax->setting], out, ax->values + (size_t)i * ax->width,
+                         ax->lengths[i], NULL);
     }
-    for (long p = 0; rc == PG_OK && p < total; ++p) {
-        pg_point *pt = &job->points[p];
-        *pt = base;
-        pt->index = (int)p;
-        long rest = p;
-        for (int a = n_axes - 1; a >= 0; --a) {
-            int i = (int)(rest % axes[a].count);
-            rest /= axes[a].count;
-            switch (axes[a].kind) {
-            case AXIS_POSITION:
-                pt->n_outriggers = 1;
-                pt->position[0] = axes[a].value[i];
-                break;
-            case AXIS_POSITIONS:
-                pt->n_outriggers = axes[a].n[i];
-                memcpy(pt->position, axes[a].pos[i], sizeof pt->position);
-                break;
-            case AXIS_MODE:
-                pt->mode = (int)axes[a].value[i];
-                break;
-            }
+}
+
+void pg_job_describe_point(const pg_job *job, int p, char *buf, size_t n)
+{
+    size_t used = 0;
+    buf[0] = '\0';
+    for (int a = 0; a < job->n_axes && used < n; ++a) {
+        const pg_axis *ax = &job->axes[a];
+        const pg_setting *spec = &job->section[ax->section].schema->settings[ax->setting];
+        const int i = pg_job_axis_index(job, p, a);
+        const double *v = ax->values + (size_t)i * ax->width;
+        used += (size_t)snprintf(buf + used, n - used, "%s%s = ", a ? ", " : "", ax->path);
+        if (used >= n)
+            break;
+        if (spec->kind == PG_SET_CHOICE) {
+            char name[64];
+            used += (size_t)snprintf(buf + used, n - used, "\"%s\"",
+                                     pg_schema_choice_name(spec, (int)v[0], name, sizeof name));
+        } else if (spec->kind == PG_SET_BOOL) {
+            used += (size_t)snprintf(buf + used, n - used, "%s", v[0] != 0 ? "true" : "false");
+        } else if (spec->kind == PG_SET_REALS) {
+            for (int k = 0; k < ax->lengths[i] && used < n; ++k)
+                used += (size_t)snprintf(buf + used, n - used, "%s%.6g", k ? ", " : "[", v[k]);
+            if (used < n)
+                used += (size_t)snprintf(buf + used, n - used, "]");
+        } else {
+            used += (size_t)snprintf(buf + used, n - used, "%.6g", v[0]);
         }
-        if (pt->n_outriggers > job->max_outriggers)
-            job->max_outriggers = pt->n_outriggers;
     }
-    for (int a = 0; a < n_axes; ++a)
-        if (axes[a].kind == AXIS_MODE)
-            job->has_mode_axis = 1;
-    if (rc == PG_OK)
-        job->n_points = (int)total;
-    free_axes(axes, n_axes);
+}
+
+/* The check of one section at point p; on failure the message names where the value
+ * at fault came from: its sweep axis, the setting in the file, or its default. */
+static int check_section(const pg_cfg *c, const pg_job *job, int p, pg_section_id section, void *params,
+                         unsigned char *given, pg_error *err)
+{
+    const pg_section *sec = &job->section[section];
+    if (!sec->schema || !sec->schema->check)
+        return PG_OK;
+    pg_job_point_params(job, p, section, params);
+    memcpy(given, sec->given, (size_t)sec->schema->n_settings);
+    for (int a = 0; a < job->n_axes; ++a)
+        if (job->axes[a].section == section)
+            given[job->axes[a].setting] = 1;
+    int bad = -1;
+    char msg[400] = "";
+    if (!sec->schema->check(params, given, &bad, msg, sizeof msg))
+        return PG_OK;
+    char point[400] = "";
+    if (job->n_axes > 0) {
+        char desc[360];
+        pg_job_describe_point(job, p, desc, sizeof desc);
+        snprintf(point, sizeof point, " (design point %d: %s)", p, desc);
+    }
+    const char *name = bad >= 0 ? sec->schema->settings[bad].name : "?";
+    for (int a = 0; a < job->n_axes; ++a)
+        if (job->axes[a].section == section && job->axes[a].setting == bad)
+            return PG_FAIL(err, PG_EINPUT, "%s: %s%s", job->axes[a].where, msg, point);
+    char path[160];
+    snprintf(path, sizeof path, "%s.%s", sec->path, name);
+    const config_setting_t *s = config_lookup(&c->cfg, path);
+    if (s)
+        return pg_setting_fail(c, s, err, "%s%s", msg, point);
+    return PG_FAIL(err, PG_EINPUT, "%s: %s: %s%s", c->file, path, msg, point);
+}
+
+int pg_sweep_check_points(const pg_cfg *c, const pg_job *job, pg_error *err)
+{
+    size_t size = 1, n_set = 1;
+    for (int s = 0; s < PG_SECTION_COUNT; ++s)
+        if (job->section[s].schema) {
+            if (job->section[s].schema->params_size > size)
+                size = job->section[s].schema->params_size;
+            if ((size_t)job->section[s].schema->n_settings > n_set)
+                n_set = (size_t)job->section[s].schema->n_settings;
+        }
+    void *params = pg_calloc(size, 1, err);
+    unsigned char *given = params ? pg_calloc(n_set, 1, err) : NULL;
+    int rc = given ? PG_OK : PG_ERUNTIME;
+    for (int p = 0; rc == PG_OK && p < job->n_points; ++p)
+        for (int s = 0; rc == PG_OK && s < PG_SECTION_COUNT; ++s)
+            rc = check_section(c, job, p, (pg_section_id)s, params, given, err);
+    free(params);
+    free(given);
     return rc;
 }

@@ -1,50 +1,61 @@
-/* The model interface: a const table of functions per model (like GSL's step types).
- * A model turns a design point into coefficients (setup) and evaluates its drift and
- * observables for a batch of lanes (x[i*stride + l]). It knows nothing of MPI, HDF5
- * or the job file's syntax. */
+/* The model interface: a const table of functions per model (like GSL's step types) and
+ * the schema of its settings. A model turns its typed settings (one design point) into
+ * coefficients (setup) and evaluates its drift and observables for a batch of lanes laid
+ * out structure-of-arrays, x[i*stride + l]. It knows nothing of MPI, HDF5 or the job
+ * file's syntax. Every size is the model's own choice at setup; nothing is capped here.
+ *
+ * Adding a model: one source file defining `const pg_model_type pg_model_<name>` and one
+ * line in models/registry.def. */
 #ifndef PG_MODEL_H
 #define PG_MODEL_H
 
 #include "core/error.h"
-#include "models/params.h"
+#include "core/schema.h"
+#include "core/stats.h"
 
-#define PG_MAX_OUTRIGGERS 5
-#define PG_MODEL_MAX_STATE 16
-#define PG_MODEL_MAX_OBS 8
-#define PG_MODEL_MAX_COEF 12
-
-/* One design point: the values of the swept settings. */
-typedef struct pg_point {
-    int index;
-    int n_outriggers;
-    double position[PG_MAX_OUTRIGGERS]; /* x_i / L */
-    int mode;                           /* 0 when not applicable */
-} pg_point;
+/* What an excitation hands a model, and what a model reads: they must agree. */
+typedef enum pg_channel {
+    PG_CHANNEL_NONE = 0,
+    PG_CHANNEL_GROUND_ACCEL, /* one row: the ground acceleration, in the model's units */
+    PG_CHANNEL_FORCE         /* n rows: a force per degree of freedom */
+} pg_channel;
 
 /* A named coefficient block written to /coefficients/<name> ([P] + dims). */
 typedef struct pg_coefficient {
-    char name[24];
+    char name[32];
     int rank;    /* 0: scalar per point; 1: [d0]; 2: [d0][d1] */
     int dims[2];
-    double values[PG_MODEL_MAX_STATE * PG_MODEL_MAX_STATE / 4 + 1]; /* up to 5x5 */
+    double *values;
 } pg_coefficient;
 
 typedef struct pg_observable {
-    char name[16];
-    char units[16];
-    char description[96];
+    char name[32];
+    char units[24];
+    char description[128];
+    unsigned reducers;  /* PG_REDUCE_* bits (core/stats.h): the statistics that apply */
 } pg_observable;
 
 typedef struct pg_model pg_model;
 
 typedef struct pg_model_type {
-    const char *name;
-    int (*setup)(const pg_params *prm, const pg_point *pt, pg_model *m, pg_error *err);
-    /* dx = f(t, x) for the structural states; acc[l] is the ground acceleration in the
-     * model's units; scratch holds m->scratch_rows * stride doubles. */
-    void (*drift)(const pg_model *m, double t, const double *x, const double *acc, double *dx,
-                  double *scratch, int lanes, int stride);
-    void (*observe)(const pg_model *m, const double *x, double *obs, int lanes, int stride);
+    pg_schema schema;
+    /* sweep shorthands: pairs (name in the sweep group, setting), NULL-terminated; any other
+     * top-level sweep name X means model.X */
+    const char *const *sweep_aliases;
+    /* params is the model's typed settings struct for one design point */
+    int (*setup)(const void *params, pg_model *m, pg_error *err);
+    /* dx = f(t, x) for the structural states. input holds n_input rows of the excitation's
+     * output (e.g. the ground acceleration), aux the per-lane auxiliary state, scratch
+     * scratch_rows rows; every row is `stride` long. */
+    void (*drift)(const pg_model *m, double t, const double *x, const double *aux,
+                  const double *input, double *dx, double *scratch, int lanes, int stride);
+    void (*observe)(const pg_model *m, const double *x, const double *aux, double *obs,
+                    int lanes, int stride);
+    /* optional: once per step, after the step, e.g. a control command (aux rows) */
+    void (*update)(const pg_model *m, double t, const double *x, double *aux, int lanes,
+                   int stride);
+    /* optional: n_expose rows an excitation may read (e.g. the velocity for wind lift) */
+    void (*expose)(const pg_model *m, const double *x, double *out, int lanes, int stride);
     /* frees what setup allocated in m->impl (also after a failed setup) */
     void (*release)(pg_model *m);
 } pg_model_type;
@@ -52,25 +63,39 @@ typedef struct pg_model_type {
 struct pg_model {
     const pg_model_type *type;
     int n_state;                 /* structural states */
+    double *initial;             /* [n_state] */
+    int n_aux;                   /* per-lane auxiliary rows, not integrated */
+    double *aux_initial;         /* [n_aux] */
+    pg_channel input;            /* what the model reads from the excitation */
+    int n_input;
+    int n_expose;
     int n_obs;
-    pg_observable obs[PG_MODEL_MAX_OBS];
-    double initial[PG_MODEL_MAX_STATE];
+    pg_observable *obs;          /* [n_obs] */
     /* The model integrates in tau = time_scale * t. SI excitation is restated for tau and
      * its acceleration divided by accel_unit (L omega^2 for the beam). */
     double time_scale;
     double accel_unit;
     double max_rate;             /* fastest natural rate in tau units, for step guards */
     int scratch_rows;            /* per-lane work space drift needs, in rows of stride */
-    int n_coef;
-    pg_coefficient coef[PG_MODEL_MAX_COEF];
+    int n_coef, cap_coef;
+    pg_coefficient *coef;
     void *impl;                  /* model-specific coefficients used by drift/observe */
 };
 
+/* The registry (models/registry.def). */
+int pg_model_type_count(void);
+const pg_model_type *pg_model_type_at(int i);
 const pg_model_type *pg_model_type_find(const char *name);
 
-/* Helpers for setup functions. */
-pg_coefficient *pg_model_add_coefficient(pg_model *m, const char *name, int rank, int d0, int d1);
-
-extern const pg_model_type pg_model_eb_outrigger;
+/* Helpers for setup functions: allocate the state, observables and aux arrays (zeroed). */
+int pg_model_alloc(pg_model *m, int n_state, int n_obs, int n_aux, pg_error *err);
+void pg_model_set_obs(pg_model *m, int k, const char *name, const char *units, const char *desc,
+                      unsigned reducers);
+int pg_model_add_scalar(pg_model *m, const char *name, double v, pg_error *err);
+int pg_model_add_vector(pg_model *m, const char *name, const double *v, int n, pg_error *err);
+int pg_model_add_matrix(pg_model *m, const char *name, const double *v, int n0, int n1,
+                        pg_error *err);
+/* Release everything: the type's own data, then the common arrays. */
+void pg_model_free(pg_model *m);
 
 #endif

@@ -6,23 +6,37 @@
 #include "run/block.h"
 #include "run/system.h"
 
+static size_t rows(int n)
+{
+    return (size_t)(n > 0 ? n : 1);
+}
+
 int pg_block_work_init(pg_block_work *w, const pg_plan *plan, pg_error *err)
 {
     memset(w, 0, sizeof *w);
     w->stride = plan->stride;
     w->max_state = plan->max_state;
     w->n_obs = plan->n_obs;
-    w->n_normals = PG_SRK_MAX_STAGES * 2; /* at most 4 stages x the excitation's noises */
-    const size_t s = (size_t)w->stride;
-    const size_t scratch_rows = plan->max_scratch_rows > 0 ? (size_t)plan->max_scratch_rows : 1;
-    int ok = (w->x = pg_calloc(s * w->max_state, sizeof(double), err)) &&
-             (w->z = pg_calloc(s * w->n_normals, sizeof(double), err)) &&
-             (w->obs = pg_calloc(s * w->n_obs, sizeof(double), err)) &&
-             (w->peak = pg_calloc(s * w->n_obs, sizeof(double), err)) &&
-             (w->sumsq_t = pg_calloc(s * w->n_obs, sizeof(double), err)) &&
-             (w->acc = pg_calloc(s, sizeof(double), err)) &&
-             (w->scratch = pg_calloc(s * scratch_rows, sizeof(double), err)) &&
-             (w->valid = pg_calloc(s, 1, err)) &&
+    w->n_normals = PG_SRK_MAX_STAGES * (plan->max_noise > 0 ? plan->max_noise : 1);
+    int max_entries = 1;
+    for (int p = 0; p < plan->n_points; ++p)
+        if (plan->pt[p].ex.n_entries > max_entries)
+            max_entries = plan->pt[p].ex.n_entries;
+    const size_t s = (size_t)w->stride, no = rows(w->n_obs);
+    int ok = (w->x = pg_calloc(s * rows(w->max_state), sizeof(double), err)) &&
+             (w->z = pg_calloc(s * (size_t)w->n_normals, sizeof(double), err)) &&
+             (w->obs = pg_calloc(s * no, sizeof(double), err)) &&
+             (w->aux = pg_calloc(s * rows(plan->max_aux), sizeof(double), err)) &&
+             (w->input = pg_calloc(s * rows(plan->max_input), sizeof(double), err)) &&
+             (w->feedback = pg_calloc(s * rows(plan->max_feedback), sizeof(double), err)) &&
+             (w->scratch = pg_calloc(s * rows(plan->max_scratch_rows), sizeof(double), err)) &&
+             (w->peak = pg_calloc(s * no, sizeof(double), err)) &&
+             (w->t_peak = pg_calloc(s * no, sizeof(double), err)) &&
+             (w->sumsq_t = pg_calloc(s * no, sizeof(double), err)) &&
+             (w->sum_t = pg_calloc(s * no, sizeof(double), err)) &&
+             (w->first = pg_calloc(s * no, sizeof(double), err)) &&
+             (w->entry = pg_calloc((size_t)max_entries, sizeof *w->entry, err)) &&
+             (w->valid = pg_calloc(s, 1, err)) && (w->exclude = pg_calloc(s, 1, err)) &&
              pg_srk_work_init(&w->srk, w->max_state, w->stride, err) == PG_OK;
     if (!ok) {
         pg_block_work_free(w);
@@ -33,23 +47,45 @@ int pg_block_work_init(pg_block_work *w, const pg_plan *plan, pg_error *err)
 
 void pg_block_work_free(pg_block_work *w)
 {
-    free(w->x); free(w->z); free(w->obs); free(w->peak); free(w->sumsq_t);
-    free(w->acc); free(w->scratch); free(w->valid);
+    free(w->x); free(w->z); free(w->obs); free(w->aux); free(w->input); free(w->feedback);
+    free(w->scratch); free(w->peak); free(w->t_peak); free(w->sumsq_t); free(w->sum_t);
+    free(w->first); free(w->entry); free(w->valid); free(w->exclude);
     pg_srk_work_free(&w->srk);
     memset(w, 0, sizeof *w);
 }
 
-/* Per step: running max |y| and sum of y^2 of every observable and lane. */
-static void track(pg_block_work *w, int n_obs, int lanes)
+/* Per step: the running per-lane reductions each observable declares. Loops over lanes
+ * are branch-free so that they vectorise; the reducer test is per observable. */
+static void track(pg_block_work *w, const pg_model *m, int lanes, double t)
 {
     const size_t s = (size_t)w->stride;
-    for (int k = 0; k < n_obs; ++k) {
+    for (int k = 0; k < m->n_obs; ++k) {
+        const unsigned red = m->obs[k].reducers;
         const double *restrict y = w->obs + k * s;
-        double *restrict pk = w->peak + k * s, *restrict ss = w->sumsq_t + k * s;
-        for (int l = 0; l < lanes; ++l) {
-            const double a = fabs(y[l]);
-            pk[l] = a > pk[l] ? a : pk[l];
-            ss[l] += y[l] * y[l];
+        double *restrict pk = w->peak + k * s;
+        if (red & PG_REDUCE_BIT(PG_REDUCE_T_PEAK)) {
+            double *restrict tp = w->t_peak + k * s;
+            for (int l = 0; l < lanes; ++l) {
+                const double a = fabs(y[l]);
+                const int higher = a > pk[l];
+                tp[l] = higher ? t : tp[l];
+                pk[l] = higher ? a : pk[l];
+            }
+        } else if (red & PG_REDUCE_BIT(PG_REDUCE_PEAK)) {
+            for (int l = 0; l < lanes; ++l) {
+                const double a = fabs(y[l]);
+                pk[l] = a > pk[l] ? a : pk[l];
+            }
+        }
+        if (red & PG_REDUCE_BIT(PG_REDUCE_TIME_RMS)) {
+            double *restrict ss = w->sumsq_t + k * s;
+            for (int l = 0; l < lanes; ++l)
+                ss[l] += y[l] * y[l];
+        }
+        if (red & (PG_REDUCE_BIT(PG_REDUCE_TIME_MEAN) | PG_REDUCE_BIT(PG_REDUCE_INTEGRAL))) {
+            double *restrict sm = w->sum_t + k * s;
+            for (int l = 0; l < lanes; ++l)
+                sm[l] += y[l];
         }
     }
 }
@@ -76,8 +112,7 @@ static int mark_diverged(pg_block_work *w, int n_obs, int lanes, double bound)
 
 /* At output time i: mark diverged lanes, then add the valid lanes to the ensemble sums
  * (lane order) and record samples. Returns lanes newly lost. */
-static int record(pg_block_work *w, pg_block_stats *out, int i, int lanes, double bound,
-                  const unsigned char *exclude)
+static int record(pg_block_work *w, pg_block_stats *out, int i, int lanes, double bound)
 {
     const size_t s = (size_t)w->stride;
     const int lost = mark_diverged(w, out->n_obs, lanes, bound);
@@ -85,7 +120,7 @@ static int record(pg_block_work *w, pg_block_stats *out, int i, int lanes, doubl
         const double *y = w->obs + k * s;
         double sum = 0.0, sumsq = 0.0;
         for (int l = 0; l < lanes; ++l)
-            if (w->valid[l] && !exclude[l]) {
+            if (w->valid[l] && !w->exclude[l]) {
                 sum += y[l];
                 sumsq += y[l] * y[l];
             }
@@ -100,17 +135,18 @@ static int record(pg_block_work *w, pg_block_stats *out, int i, int lanes, doubl
 /* Steps between polls of the stop flag: long blocks still stop within a fraction of a second. */
 #define STOP_POLL_STEPS 4096
 
-/* One pass over the time grid. Lanes in exclude[] are integrated (their noise is part of
+/* One pass over the time grid. Lanes in w->exclude are integrated (their noise is part of
  * the block's random stream) but kept out of the ensemble sums. Returns the lanes lost to
  * divergence, or -1 when stopped. */
-static int integrate(const pg_plan *plan, int p, int b, pg_block_work *w, pg_block_stats *out,
-                     const unsigned char *exclude)
+static int integrate(const pg_plan *plan, int p, int b, pg_block_work *w, pg_block_stats *out)
 {
     const pg_job *job = plan->job;
     const pg_plan_point *pp = &plan->pt[p];
+    const pg_model *m = &pp->model;
     const int lanes = out->lanes, n_obs = out->n_obs;
     const size_t s = (size_t)w->stride;
-    pg_system sys = {.model = &pp->model, .ex = &pp->ex, .acc = w->acc, .scratch = w->scratch};
+    pg_system sys = {.model = m, .ex = &pp->ex, .aux = w->aux, .input = w->input,
+                     .feedback = w->feedback, .scratch = w->scratch, .entry = w->entry};
     pg_sde sde;
     pg_system_sde(&sys, &sde);
     const int n_z = pg_srk_normals_per_step(plan->table, &sde);
@@ -119,17 +155,23 @@ static int integrate(const pg_plan *plan, int p, int b, pg_block_work *w, pg_blo
     const uint32_t r0 = (uint32_t)((long)b * job->block);
 
     memset(w->x, 0, s * sde.n_state * sizeof(double));
-    for (int i = 0; i < pp->model.n_state; ++i)
+    for (int i = 0; i < m->n_state; ++i)
         for (int l = 0; l < lanes; ++l)
-            w->x[i * s + l] = pp->model.initial[i];
+            w->x[i * s + l] = m->initial[i];
+    for (int i = 0; i < m->n_aux; ++i)
+        for (int l = 0; l < lanes; ++l)
+            w->aux[i * s + l] = m->aux_initial[i];
     memset(w->valid, 1, s);
     memset(w->peak, 0, s * n_obs * sizeof(double));
-    memset(w->sumsq_t, 0, s * n_obs * sizeof(double));
+    memset(w->t_peak, 0, s * n_obs * sizeof(double));
 
-    pp->model.type->observe(&pp->model, w->x, w->obs, lanes, w->stride);
-    track(w, n_obs, lanes);
-    memset(w->sumsq_t, 0, s * n_obs * sizeof(double)); /* time-RMS is over steps 1..n */
-    int lost = record(w, out, 0, lanes, job->divergence_bound, exclude);
+    m->type->observe(m, w->x, w->aux, w->obs, lanes, w->stride);
+    track(w, m, lanes, 0.0);
+    memcpy(w->first, w->obs, s * n_obs * sizeof(double));
+    /* time-RMS and time means are over steps 1..n */
+    memset(w->sumsq_t, 0, s * n_obs * sizeof(double));
+    memset(w->sum_t, 0, s * n_obs * sizeof(double));
+    int lost = record(w, out, 0, lanes, job->divergence_bound);
 
     for (long step = 0; step < job->n_steps; ++step) {
         if (step % STOP_POLL_STEPS == 0 && w->stop && *w->stop)
@@ -137,17 +179,39 @@ static int integrate(const pg_plan *plan, int p, int b, pg_block_work *w, pg_blo
         if (n_z > 0)
             pg_rng_normals(&rng, (uint32_t)step, r0, lanes, n_z, w->stride, w->z);
         pg_srk_step(plan->table, &sde, (double)step * pp->h, pp->h, w->x, w->z, &w->srk, lanes);
-        pp->model.type->observe(&pp->model, w->x, w->obs, lanes, w->stride);
-        track(w, n_obs, lanes);
+        if (m->type->update)
+            m->type->update(m, (double)(step + 1) * pp->h, w->x, w->aux, lanes, w->stride);
+        m->type->observe(m, w->x, w->aux, w->obs, lanes, w->stride);
+        track(w, m, lanes, (double)(step + 1) * job->dt);
         if ((step + 1) % job->output_every == 0) {
             int i = (int)((step + 1) / job->output_every);
-            lost += record(w, out, i, lanes, job->divergence_bound, exclude);
+            lost += record(w, out, i, lanes, job->divergence_bound);
         }
     }
     /* steps after the last output time still count for the peaks and time-RMS */
     if (job->n_steps % job->output_every != 0)
         lost += mark_diverged(w, n_obs, lanes, job->divergence_bound);
     return lost;
+}
+
+/* The per-lane value of field f after the run. */
+static double lane_value(const pg_plan *plan, const pg_block_work *w, int f, int l)
+{
+    const pg_stats_layout *lay = &plan->layout;
+    const size_t i = (size_t)lay->field_obs[f] * w->stride + l;
+    const double n_steps = (double)(plan->job->n_steps > 0 ? plan->job->n_steps : 1);
+    switch ((pg_reducer)lay->field_red[f]) {
+    case PG_REDUCE_PEAK: return w->peak[i];
+    case PG_REDUCE_T_PEAK: return w->t_peak[i];
+    case PG_REDUCE_TIME_RMS: return sqrt(w->sumsq_t[i] / n_steps);
+    case PG_REDUCE_TIME_MEAN: return w->sum_t[i] / n_steps;
+    case PG_REDUCE_FINAL: return w->obs[i];
+    case PG_REDUCE_INTEGRAL:
+        /* trapezoid: dt (y_0/2 + y_1 + ... + y_{n-1} + y_n/2) */
+        return plan->job->dt * (w->sum_t[i] - 0.5 * w->obs[i] + 0.5 * w->first[i]);
+    case PG_REDUCE_COUNT: break;
+    }
+    return NAN;
 }
 
 int pg_block_run(const pg_plan *plan, int p, int b, pg_block_work *w, pg_block_stats *out,
@@ -158,40 +222,33 @@ int pg_block_run(const pg_plan *plan, int p, int b, pg_block_work *w, pg_block_s
     const long r0 = (long)b * job->block;
     long k_left = job->samples - r0;
     const int n_samples = k_left <= 0 ? 0 : (int)(k_left < lanes ? k_left : lanes);
-    if (pg_block_stats_alloc(out, p, b, lanes, plan->n_obs, job->n_out, n_samples, err))
+    if (pg_block_stats_alloc(out, p, b, lanes, plan->n_obs, job->n_out, plan->layout.n_fields,
+                             n_samples, err))
         return err->code;
 
-    unsigned char exclude[4096] = {0};
-    int lost = integrate(plan, p, b, w, out, exclude);
-    if (lost < 0) {
-        pg_block_stats_free(out);
-        return PG_FAIL(err, PG_ERUNTIME, "interrupted by a signal; nothing was written "
-                       "(checkpoint/resume is not implemented yet)");
-    }
+    memset(w->exclude, 0, (size_t)w->stride);
+    int lost = integrate(plan, p, b, w, out);
     if (lost > 0) {
         /* A lane diverged after it had entered the sums: integrate the block again with
          * it excluded from the start. The streams are counter-based, so the second pass
          * reproduces the first exactly for every other lane. */
         for (int l = 0; l < lanes; ++l)
-            exclude[l] = !w->valid[l];
-        if (integrate(plan, p, b, w, out, exclude) < 0) {
-            pg_block_stats_free(out);
-            return PG_FAIL(err, PG_ERUNTIME, "interrupted by a signal; nothing was written "
-                           "(checkpoint/resume is not implemented yet)");
-        }
+            w->exclude[l] = !w->valid[l];
+        if (integrate(plan, p, b, w, out) < 0)
+            lost = -1;
         for (int l = 0; l < lanes; ++l)
-            w->valid[l] = w->valid[l] && !exclude[l];
+            w->valid[l] = w->valid[l] && !w->exclude[l];
     }
-    const double n_steps = (double)(job->n_steps > 0 ? job->n_steps : 1);
+    if (lost < 0) {
+        pg_block_stats_free(out);
+        return PG_FAIL(err, PG_ERUNTIME, "interrupted by a signal; nothing was written (checkpoint/resume is not implemented yet)");
+    }
     int n_valid = 0;
     for (int l = 0; l < lanes; ++l)
         n_valid += w->valid[l];
     pg_block_stats_set_valid(out, n_valid);
-    for (int k = 0; k < plan->n_obs; ++k)
-        for (int l = 0; l < lanes; ++l) {
-            const size_t i = (size_t)k * w->stride + l;
-            out->peak[k * lanes + l] = w->valid[l] ? w->peak[i] : NAN;
-            out->time_rms[k * lanes + l] = w->valid[l] ? sqrt(w->sumsq_t[i] / n_steps) : NAN;
-        }
+    for (int f = 0; f < plan->layout.n_fields; ++f)
+        for (int l = 0; l < lanes; ++l)
+            out->lane[(size_t)f * lanes + l] = w->valid[l] ? lane_value(plan, w, f, l) : NAN;
     return PG_OK;
 }

@@ -1,5 +1,5 @@
 /* Integrate one work item: a block of realizations of one design point, all lanes
- * together, with statistics gathered along the way. */
+ * together, with the declared statistics gathered along the way. */
 #ifndef PG_BLOCK_H
 #define PG_BLOCK_H
 
@@ -12,8 +12,11 @@
 /* Per-thread buffers, sized once for the largest point of the plan. */
 typedef struct pg_block_work {
     int stride, max_state, n_obs, n_normals;
-    double *x, *z, *obs, *peak, *sumsq_t, *acc, *scratch;
-    unsigned char *valid;
+    double *x, *z, *obs, *aux, *input, *feedback, *scratch;
+    /* per observable and lane: running max |y|, its time, sum y^2, sum y, y at t = 0 */
+    double *peak, *t_peak, *sumsq_t, *sum_t, *first;
+    pg_noise_entry *entry;
+    unsigned char *valid, *exclude;
     pg_srk_work srk;
     const volatile sig_atomic_t *stop; /* polled every few thousand steps; may be NULL */
 } pg_block_work;
@@ -21,7 +24,7 @@ typedef struct pg_block_work {
 int pg_block_work_init(pg_block_work *w, const pg_plan *plan, pg_error *err);
 void pg_block_work_free(pg_block_work *w);
 
-/* Run item (point p, block b) into out (allocated here). Fails with PG_ERUNTIME when
+/* Run item (point p, block b) into out (allocated here). Fails with PG_EINTERRUPTED when
  * *w->stop becomes nonzero during the integration. */
 int pg_block_run(const pg_plan *plan, int p, int b, pg_block_work *w, pg_block_stats *out,
                  pg_error *err);

@@ -4,34 +4,59 @@
 
 #include "core/rng.h"
 #include "run/plan.h"
-#include "run/system.h"
 
-/* Accuracy guard: a step longer than 1/rate of the fastest motion (structure or ground
+/* Stability guard: a step longer than 1/rate of the fastest motion (structure or ground
  * filter) is refused rather than integrated into nonsense. */
 #define PG_MAX_STEP_RATE 1.0
 
-static int setup_point(const pg_job *job, const pg_point *p, pg_plan_point *pp, pg_error *err)
+static int setup_point(const pg_job *job, int p, void *model_params, void *ex_params, void *env_params,
+                       pg_plan_point *pp, pg_error *err)
 {
-    const pg_model_type *type = pg_model_type_find(job->model);
-    if (type->setup(&job->model_params, p, &pp->model, err)) {
-        pp->model.type = type; /* so that pg_plan_free releases what setup allocated */
+    pg_job_point_params(job, p, PG_SECTION_MODEL, model_params);
+    pp->model.type = job->model_type; /* so that pg_plan_free releases what setup allocated */
+    if (job->model_type->setup(model_params, &pp->model, err))
         return err->code;
-    }
-    pp->ex = job->excitation;
-    pp->h = job->dt;
-    if (job->units_si) {
-        pp->h = job->dt * pp->model.time_scale;
-        pg_excitation_rescale(&pp->ex, pp->model.time_scale, pp->model.accel_unit);
-    }
+    pg_job_point_params(job, p, PG_SECTION_EXCITATION, ex_params);
+    if (job->envelope_type)
+        pg_job_point_params(job, p, PG_SECTION_ENVELOPE, env_params);
+    const pg_time_map tm = {.si = job->units_si, .time_scale = pp->model.time_scale,
+                            .accel_unit = pp->model.accel_unit};
+    if (pg_excitation_setup(job->excitation_type, ex_params, job->envelope_type, env_params, &tm,
+                            &pp->ex, err))
+        return err->code;
+    if (pp->ex.output != pp->model.input || pp->ex.n_output != pp->model.n_input)
+        return PG_FAIL(err, PG_EINPUT, "%s: excitation %s does not produce what model %s reads",
+                       job->file, job->excitation_type->schema.name, job->model_type->schema.name);
+    if (pp->ex.n_feedback > pp->model.n_expose)
+        return PG_FAIL(err, PG_EINPUT, "%s: excitation %s reads the structure's motion, which model %s "
+                       "does not expose", job->file, job->excitation_type->schema.name,
+                       job->model_type->schema.name);
+    pp->h = job->units_si ? job->dt * pp->model.time_scale : job->dt;
     double rate = pp->model.max_rate;
-    if (pp->ex.kind == PG_EXCITATION_KANAI_TAJIMI && pp->ex.omega_g > rate)
-        rate = pp->ex.omega_g;
+    if (pp->ex.max_rate > rate)
+        rate = pp->ex.max_rate;
     if (rate * pp->h > PG_MAX_STEP_RATE)
         return PG_FAIL(err, PG_EINPUT,
                        "%s: the step is %.3g in the model's time at design point %d, times its "
                        "fastest rate %.3g gives %.3g > %g; use job.dt <= %.3g",
-                       job->dt_where, pp->h, p->index, rate, rate * pp->h, PG_MAX_STEP_RATE,
+                       job->dt_where, pp->h, p, rate, rate * pp->h, PG_MAX_STEP_RATE,
                        job->dt * PG_MAX_STEP_RATE / (rate * pp->h));
+    return PG_OK;
+}
+
+/* Points are written to one file: they must share observables and coefficient shapes. */
+static int same_shape(const pg_job *job, const pg_model *a, const pg_model *b, int p, pg_error *err)
+{
+    int same = a->n_obs == b->n_obs && a->n_coef == b->n_coef;
+    for (int k = 0; same && k < a->n_obs; ++k)
+        same = strcmp(a->obs[k].name, b->obs[k].name) == 0 && a->obs[k].reducers == b->obs[k].reducers;
+    for (int c = 0; same && c < a->n_coef; ++c)
+        same = strcmp(a->coef[c].name, b->coef[c].name) == 0 && a->coef[c].rank == b->coef[c].rank &&
+               a->coef[c].dims[0] == b->coef[c].dims[0] && a->coef[c].dims[1] == b->coef[c].dims[1];
+    if (!same)
+        return PG_FAIL(err, PG_EINPUT, "%s: sweep: design point %d has other observables or coefficients "
+                       "than point 0 (a swept setting changes the model's form): run such points as "
+                       "separate jobs", job->file, p);
     return PG_OK;
 }
 
@@ -42,20 +67,54 @@ int pg_plan_build(pg_plan *plan, const pg_job *job, pg_error *err)
     plan->table = pg_srk_table_find(job->integrator);
     plan->n_points = job->n_points;
     plan->pt = pg_calloc((size_t)job->n_points, sizeof *plan->pt, err);
-    if (!plan->pt)
-        return err->code;
-    for (int p = 0; p < job->n_points; ++p) {
-        if (setup_point(job, &job->points[p], &plan->pt[p], err)) {
-            pg_plan_free(plan);
-            return err->code;
-        }
-        int ns = pg_system_n_state(&plan->pt[p].model, &plan->pt[p].ex);
-        if (ns > plan->max_state)
-            plan->max_state = ns;
-        if (plan->pt[p].model.scratch_rows > plan->max_scratch_rows)
-            plan->max_scratch_rows = plan->pt[p].model.scratch_rows;
+    size_t size = 1;
+    for (int s = 0; s < PG_SECTION_COUNT; ++s)
+        if (job->section[s].schema && job->section[s].schema->params_size > size)
+            size = job->section[s].schema->params_size;
+    void *params = plan->pt ? pg_calloc(3 * size, 1, err) : NULL;
+    if (!params) {
+        pg_plan_free(plan);
+        return PG_ERUNTIME;
     }
-    plan->n_obs = plan->pt[0].model.n_obs;
+    char *buf = params;
+    int rc = PG_OK;
+    for (int p = 0; rc == PG_OK && p < job->n_points; ++p) {
+        pg_plan_point *pp = &plan->pt[p];
+        rc = setup_point(job, p, buf, buf + size, buf + 2 * size, pp, err);
+        if (rc == PG_OK && p > 0)
+            rc = same_shape(job, &plan->pt[0].model, &pp->model, p, err);
+        if (rc != PG_OK)
+            break;
+        const int ns = pp->model.n_state + pp->ex.n_state;
+#define KEEP_MAX(field, v) if ((v) > plan->field) plan->field = (v)
+        KEEP_MAX(max_state, ns);
+        KEEP_MAX(max_aux, pp->model.n_aux);
+        KEEP_MAX(max_input, pp->model.n_input);
+        KEEP_MAX(max_feedback, pp->model.n_expose);
+        KEEP_MAX(max_noise, pp->ex.n_noise);
+        KEEP_MAX(max_scratch_rows, pp->model.scratch_rows);
+#undef KEEP_MAX
+    }
+    free(params);
+    if (rc != PG_OK) {
+        pg_plan_free(plan);
+        return rc;
+    }
+    const pg_model *m0 = &plan->pt[0].model;
+    plan->n_obs = m0->n_obs;
+    unsigned *masks = pg_calloc((size_t)(m0->n_obs > 0 ? m0->n_obs : 1), sizeof *masks, err);
+    if (!masks) {
+        pg_plan_free(plan);
+        return PG_ERUNTIME;
+    }
+    for (int k = 0; k < m0->n_obs; ++k)
+        masks[k] = m0->obs[k].reducers;
+    rc = pg_stats_layout_init(&plan->layout, m0->n_obs, masks, job->n_out, err);
+    free(masks);
+    if (rc != PG_OK) {
+        pg_plan_free(plan);
+        return rc;
+    }
     plan->n_blocks = (int)((job->realizations + job->block - 1) / job->block);
     plan->n_items = (long)plan->n_blocks * job->n_points;
     plan->stride = (job->block + PG_RNG_LANE_QUANTUM - 1) / PG_RNG_LANE_QUANTUM * PG_RNG_LANE_QUANTUM;
@@ -64,10 +123,12 @@ int pg_plan_build(pg_plan *plan, const pg_job *job, pg_error *err)
 
 void pg_plan_free(pg_plan *plan)
 {
-    for (int p = 0; plan->pt && p < plan->n_points; ++p)
-        if (plan->pt[p].model.type && plan->pt[p].model.type->release)
-            plan->pt[p].model.type->release(&plan->pt[p].model);
+    for (int p = 0; plan->pt && p < plan->n_points; ++p) {
+        pg_model_free(&plan->pt[p].model);
+        pg_excitation_free(&plan->pt[p].ex);
+    }
     free(plan->pt);
+    pg_stats_layout_free(&plan->layout);
     plan->pt = NULL;
 }
 

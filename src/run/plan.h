@@ -1,14 +1,16 @@
 /* What a run needs per design point, prepared once before any integration: the model's
- * coefficients, the excitation restated in the model's time, the step, the work items. */
+ * coefficients, the excitation restated in the model's time, the step, the work items and
+ * the layout of the statistics. */
 #ifndef PG_PLAN_H
 #define PG_PLAN_H
 
 #include "core/srk.h"
+#include "core/stats.h"
 #include "job/job.h"
 
 typedef struct pg_plan_point {
     pg_model model;
-    pg_excitation ex;   /* in the model's time and acceleration unit */
+    pg_excitation ex;   /* in the model's time and units */
     double h;           /* step in the model's time */
 } pg_plan_point;
 
@@ -19,9 +21,10 @@ typedef struct pg_plan {
     pg_plan_point *pt;
     int n_blocks;       /* blocks per point */
     long n_items;       /* n_points * n_blocks, item i = (point i / n_blocks, block i % n_blocks) */
-    int n_obs;          /* the same for every point of a job */
-    int max_state;
-    int max_scratch_rows;
+    int n_obs;          /* the same observables at every point of a job */
+    pg_stats_layout layout;
+    int max_state;      /* model + excitation states */
+    int max_aux, max_input, max_feedback, max_noise, max_scratch_rows;
     int stride;         /* lanes rounded up for the random-number quantum */
 } pg_plan;
 

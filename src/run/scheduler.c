@@ -8,9 +8,47 @@
 #include "run/progress.h"
 #include "run/scheduler.h"
 
-static int owner_of(int point, int size)
+enum { TAG_BLOCK = 1, TAG_FINISH = 2 };
+
+/* The partial statistics of a point this rank owns. */
+typedef struct owned_point {
+    pg_point_stats st;
+    pg_block_stats *pending;   /* [n_blocks], blocks that arrived before their predecessors */
+    int started, done;
+} owned_point;
+
+typedef struct run_state {
+    const pg_plan *plan;
+    const int *points;
+    int n_points, rank, size;
+    long n_items;
+    MPI_Comm comm;
+    const pg_sink *sink;
+    owned_point *own;          /* [n_points], used where j % size == rank */
+    /* blocks finished by the threads, waiting for the MPI thread (guarded by pg_queue) */
+    pg_block_stats *queue;
+    int q_len, q_cap;
+    /* blocks sent to their owners, kept until the send completes */
+    pg_block_stats *out_blk;
+    MPI_Request *out_req;
+    int out_len, out_cap;
+    int finished_peers;
+    int failed;                /* set by any thread (pg_mpi critical) */
+    pg_error err;              /* the first failure */
+    int in_flight, max_in_flight;
+    long long diverged;
+} run_state;
+
+static int owner_of(const run_state *rs, int j)
 {
-    return point % size;
+    return j % rs->size;
+}
+
+static void fail(run_state *rs, const pg_error *e)
+{
+    if (!rs->failed)
+        rs->err = *e;
+    rs->failed = 1;
 }
 
 /* Take the next work item from the shared counter on rank 0 (a plain counter when the
@@ -29,27 +67,211 @@ static int next_item(MPI_Win win, long *local_counter, long *item, pg_error *err
     return PG_OK;
 }
 
-/* Every rank integrates what it takes; local[item] holds the finished blocks. */
-static int work_loop(const pg_plan *plan, MPI_Comm comm, int quiet, const volatile sig_atomic_t *stop_flag,
-                     pg_block_stats *local, int *threads, pg_error *err)
+/* A block of an owned point arrives: merge what is now in order; a complete point goes to
+ * the sink and is freed. Takes ownership of blk's buffer. */
+static int deliver(run_state *rs, pg_block_stats *blk, pg_error *err)
 {
-    int rank, size;
-    long counter = 0;
-    MPI_Win win = MPI_WIN_NULL;
-    if (PG_MPI(MPI_Comm_rank(comm, &rank), err) || PG_MPI(MPI_Comm_size(comm, &size), err))
+    const pg_plan *plan = rs->plan;
+    const pg_job *job = plan->job;
+    const int j = blk->point, b = blk->block;
+    if (j < 0 || j >= rs->n_points || b < 0 || b >= plan->n_blocks || owner_of(rs, j) != rs->rank ||
+        rs->own[j].done) {
+        pg_block_stats_free(blk);
+        return PG_FAIL(err, PG_ERUNTIME, "unexpected block %d of point %d", b, j);
+    }
+    owned_point *op = &rs->own[j];
+    if (!op->started) {
+        op->pending = pg_calloc((size_t)plan->n_blocks, sizeof *op->pending, err);
+        if (!op->pending || pg_point_stats_init(&op->st, plan->n_obs, job->n_out, plan->layout.n_fields,
+                                                job->realizations, job->samples, err)) {
+            free(op->pending);
+            op->pending = NULL;
+            pg_block_stats_free(blk);
+            return PG_ERUNTIME;
+        }
+        op->started = 1;
+        if (++rs->in_flight > rs->max_in_flight)
+            rs->max_in_flight = rs->in_flight;
+    }
+    op->pending[b] = *blk;
+    while (op->st.next_block < plan->n_blocks && op->pending[op->st.next_block].buf) {
+        pg_block_stats *next = &op->pending[op->st.next_block];
+        pg_point_stats_add(&op->st, next, (long)next->block * job->block);
+        pg_block_stats_free(next);
+    }
+    if (op->st.next_block < plan->n_blocks)
+        return PG_OK;
+    int rc = rs->sink && rs->sink->point_done ? rs->sink->point_done(rs->sink->ctx, rs->points[j], &op->st, err)
+                                              : PG_OK;
+    rs->diverged += op->st.realizations - op->st.n_valid;
+    pg_point_stats_free(&op->st);
+    free(op->pending);
+    op->pending = NULL;
+    op->done = 1;
+    --rs->in_flight;
+    return rc;
+}
+
+static int send_block(run_state *rs, pg_block_stats *blk, pg_error *err)
+{
+    if (rs->out_len == rs->out_cap) {
+        int cap = rs->out_cap ? 2 * rs->out_cap : 64;
+        pg_block_stats *b = realloc(rs->out_blk, (size_t)cap * sizeof *b);
+        if (b)
+            rs->out_blk = b;
+        MPI_Request *r = b ? realloc(rs->out_req, (size_t)cap * sizeof *r) : NULL;
+        if (!r) {
+            pg_block_stats_free(blk);
+            return PG_FAIL(err, PG_ERUNTIME, "out of memory for outgoing blocks");
+        }
+        rs->out_req = r;
+        rs->out_cap = cap;
+    }
+    rs->out_blk[rs->out_len] = *blk;
+    if (PG_MPI(MPI_Isend(blk->buf, (int)blk->buf_len, MPI_DOUBLE, owner_of(rs, blk->point), TAG_BLOCK,
+                         rs->comm, &rs->out_req[rs->out_len]), err)) {
+        pg_block_stats_free(blk);
         return err->code;
-    if (size > 1 && PG_MPI(MPI_Win_create(&counter, rank == 0 ? (MPI_Aint)sizeof counter : 0,
-                                          sizeof counter, MPI_INFO_NULL, comm, &win), err))
+    }
+    ++rs->out_len;
+    return PG_OK;
+}
+
+/* Free the send buffers whose sends completed. */
+static int reap_sends(run_state *rs, pg_error *err)
+{
+    int keep = 0;
+    for (int i = 0; i < rs->out_len; ++i) {
+        int done = 0;
+        if (PG_MPI(MPI_Test(&rs->out_req[i], &done, MPI_STATUS_IGNORE), err))
+            return err->code;
+        if (done) {
+            pg_block_stats_free(&rs->out_blk[i]);
+        } else {
+            rs->out_blk[keep] = rs->out_blk[i];
+            rs->out_req[keep] = rs->out_req[i];
+            ++keep;
+        }
+    }
+    rs->out_len = keep;
+    return PG_OK;
+}
+
+/* Receive one message whose envelope is st. */
+static int receive(run_state *rs, const MPI_Status *st, pg_error *err)
+{
+    if (st->MPI_TAG == TAG_FINISH) {
+        int status = 0;
+        if (PG_MPI(MPI_Recv(&status, 1, MPI_INT, st->MPI_SOURCE, TAG_FINISH, rs->comm, MPI_STATUS_IGNORE), err))
+            return err->code;
+        ++rs->finished_peers;
+        if (status != PG_OK && !rs->failed) {
+            pg_error peer;
+            pg_error_clear(&peer);
+            PG_FAIL(&peer, status, "rank %d failed", st->MPI_SOURCE);
+            peer.from_peer = 1;
+            fail(rs, &peer);
+        }
+        return PG_OK;
+    }
+    int count = 0;
+    if (PG_MPI(MPI_Get_count(st, MPI_DOUBLE, &count), err))
         return err->code;
-    pg_progress progress;
-    pg_progress_start(&progress, plan->n_items, !quiet && rank == 0);
-    int failed = 0;
+    double *buf = pg_calloc((size_t)(count > 0 ? count : 1), sizeof(double), err);
+    if (!buf)
+        return err->code;
+    if (PG_MPI(MPI_Recv(buf, count, MPI_DOUBLE, st->MPI_SOURCE, TAG_BLOCK, rs->comm, MPI_STATUS_IGNORE), err)) {
+        free(buf);
+        return err->code;
+    }
+    pg_block_stats b;
+    if (pg_block_stats_adopt(&b, buf, (size_t)count, err)) {
+        free(buf);
+        return err->code;
+    }
+    if (rs->failed) { /* draining after a failure: nothing more is merged */
+        pg_block_stats_free(&b);
+        return PG_OK;
+    }
+    return deliver(rs, &b, err);
+}
+
+/* The MPI thread's turn: route finished blocks, take in what arrived, reap sends. Called
+ * inside the pg_mpi critical section (or outside any parallel region). */
+static void service(run_state *rs)
+{
+    pg_error err;
+    pg_error_clear(&err);
+    int rc = PG_OK;
+    pg_block_stats *batch = NULL;
+    int n = 0;
+#pragma omp critical(pg_queue)
+    {
+        batch = rs->queue;
+        n = rs->q_len;
+        rs->queue = NULL;
+        rs->q_len = rs->q_cap = 0;
+    }
+    for (int i = 0; i < n; ++i) {
+        if (rc != PG_OK || rs->failed) {
+            pg_block_stats_free(&batch[i]);
+            continue;
+        }
+        rc = owner_of(rs, batch[i].point) == rs->rank ? deliver(rs, &batch[i], &err)
+                                                      : send_block(rs, &batch[i], &err);
+    }
+    free(batch);
+    if (rs->size > 1) {
+        int flag = 1;
+        while (rc == PG_OK && flag) {
+            MPI_Status st;
+            rc = PG_MPI(MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, rs->comm, &flag, &st), &err);
+            if (rc == PG_OK && flag)
+                rc = receive(rs, &st, &err);
+        }
+        if (rc == PG_OK)
+            rc = reap_sends(rs, &err);
+    }
+    if (rc != PG_OK)
+        fail(rs, &err);
+}
+
+static int enqueue(run_state *rs, pg_block_stats *blk, pg_error *err)
+{
+    int rc = PG_OK;
+#pragma omp critical(pg_queue)
+    {
+        if (rs->q_len == rs->q_cap) {
+            int cap = rs->q_cap ? 2 * rs->q_cap : 16;
+            pg_block_stats *q = realloc(rs->queue, (size_t)cap * sizeof *q);
+            if (q) {
+                rs->queue = q;
+                rs->q_cap = cap;
+            } else {
+                rc = PG_FAIL(err, PG_ERUNTIME, "out of memory for finished blocks");
+            }
+        }
+        if (rc == PG_OK)
+            rs->queue[rs->q_len++] = *blk;
+    }
+    if (rc != PG_OK)
+        pg_block_stats_free(blk);
+    return rc;
+}
+
+static void work_loop(run_state *rs, MPI_Win win, long *counter, pg_progress *progress,
+                      const volatile sig_atomic_t *stop_flag, int *threads)
+{
+    const pg_plan *plan = rs->plan;
     *threads = 1;
-#pragma omp parallel shared(failed)
+#pragma omp parallel
     {
 #ifdef _OPENMP
+        const int is_mpi_thread = omp_get_thread_num() == 0;
 #pragma omp single
         *threads = omp_get_num_threads();
+#else
+        const int is_mpi_thread = 1;
 #endif
         pg_error terr;
         pg_error_clear(&terr);
@@ -58,158 +280,152 @@ static int work_loop(const pg_plan *plan, MPI_Comm comm, int quiet, const volati
         w.stop = stop_flag;
         while (rc == PG_OK) {
             long item = 0;
-            int stop;
+            int stop = 0;
 #pragma omp critical(pg_mpi)
             {
-                rc = next_item(win, &counter, &item, &terr);
-                stop = failed;
-                if (rc == PG_OK && stop_flag && *stop_flag)
+                if (is_mpi_thread)
+                    service(rs);
+                stop = rs->failed;
+                if (!stop)
+                    rc = next_item(win, counter, &item, &terr);
+                if (rc == PG_OK && !stop && stop_flag && *stop_flag)
                     rc = PG_FAIL(&terr, PG_ERUNTIME, "interrupted by a signal; nothing was written "
                                  "(checkpoint/resume is not implemented yet)");
                 if (rc == PG_OK && !stop)
-                    pg_progress_update(&progress, item < plan->n_items ? item : plan->n_items);
+                    pg_progress_update(progress, item < rs->n_items ? item : rs->n_items);
             }
-            if (rc != PG_OK || stop || item >= plan->n_items)
+            if (rc != PG_OK || stop || item >= rs->n_items)
                 break;
-            rc = pg_block_run(plan, (int)(item / plan->n_blocks), (int)(item % plan->n_blocks), &w,
-                              &local[item], &terr);
+            const int j = (int)(item / plan->n_blocks), b = (int)(item % plan->n_blocks);
+            pg_block_stats blk;
+            rc = pg_block_run(plan, rs->points[j], b, &w, &blk, &terr);
+            if (rc == PG_OK) {
+                blk.point = j; /* the owner finds the point by its place in the list */
+                pg_block_stats_set_valid(&blk, blk.n_valid);
+                rc = enqueue(rs, &blk, &terr);
+            }
         }
         pg_block_work_free(&w);
         if (rc != PG_OK) {
 #pragma omp critical(pg_mpi)
-            {
-                if (!failed)
-                    *err = terr;
-                failed = 1;
-            }
+            fail(rs, &terr);
         }
     }
-    int rc = win == MPI_WIN_NULL ? PG_OK : PG_MPI(MPI_Win_free(&win), err);
-    if (!failed)
-        pg_progress_finish(&progress);
-    return failed ? err->code : rc;
 }
 
-/* Send each finished block to its point's owner; receive the blocks of owned points. */
-static int exchange(const pg_plan *plan, MPI_Comm comm, int rank, int size, pg_block_stats *local,
-                    pg_error *err)
+/* After the work: send every peer our status, then take in blocks until every peer has
+ * said it is finished (its blocks precede its FINISH), so no send is left unmatched even
+ * when a rank failed. */
+static void finish(run_state *rs)
 {
-    int *who = pg_calloc((size_t)plan->n_items, sizeof *who, err);
-    MPI_Request *req = who ? pg_calloc((size_t)plan->n_items, sizeof *req, err) : NULL;
-    if (!req) {
-        free(who);
-        return PG_ERUNTIME;
-    }
-    for (long i = 0; i < plan->n_items; ++i)
-        who[i] = local[i].buf ? rank : -1;
-    int rc = PG_MPI(MPI_Allreduce(MPI_IN_PLACE, who, (int)plan->n_items, MPI_INT, MPI_MAX, comm), err);
-    int n_req = 0, expected = 0;
-    for (long i = 0; rc == PG_OK && i < plan->n_items; ++i) {
-        int owner = owner_of((int)(i / plan->n_blocks), size);
-        if (who[i] == rank && owner != rank)
-            rc = PG_MPI(MPI_Isend(local[i].buf, (int)local[i].buf_len, MPI_DOUBLE, owner, 0, comm,
-                                  &req[n_req++]), err);
-        else if (who[i] != rank && owner == rank)
-            ++expected;
-    }
-    for (int m = 0; rc == PG_OK && m < expected; ++m) {
+    service(rs);
+    if (rs->size == 1)
+        return;
+    MPI_Request *req = calloc((size_t)rs->size, sizeof *req);
+    int status = rs->failed ? (rs->err.code ? rs->err.code : PG_ERUNTIME) : PG_OK, n_req = 0;
+    pg_error err;
+    pg_error_clear(&err);
+    int rc = req ? PG_OK : PG_FAIL(&err, PG_ERUNTIME, "out of memory");
+    for (int r = 0; rc == PG_OK && r < rs->size; ++r)
+        if (r != rs->rank)
+            rc = PG_MPI(MPI_Isend(&status, 1, MPI_INT, r, TAG_FINISH, rs->comm, &req[n_req++]), &err);
+    while (rc == PG_OK && rs->finished_peers < rs->size - 1) {
         MPI_Status st;
-        int count = 0;
-        rc = PG_MPI(MPI_Probe(MPI_ANY_SOURCE, 0, comm, &st), err);
+        rc = PG_MPI(MPI_Probe(MPI_ANY_SOURCE, MPI_ANY_TAG, rs->comm, &st), &err);
         if (rc == PG_OK)
-            rc = PG_MPI(MPI_Get_count(&st, MPI_DOUBLE, &count), err);
-        double *buf = rc == PG_OK ? pg_calloc((size_t)count, sizeof(double), err) : NULL;
-        if (!buf) {
-            rc = PG_ERUNTIME;
-            break;
-        }
-        rc = PG_MPI(MPI_Recv(buf, count, MPI_DOUBLE, st.MPI_SOURCE, 0, comm, MPI_STATUS_IGNORE), err);
-        pg_block_stats b;
-        if (rc == PG_OK)
-            rc = pg_block_stats_adopt(&b, buf, (size_t)count, err);
+            rc = receive(rs, &st, &err);
         if (rc != PG_OK) {
-            free(buf);
-            break;
+            fail(rs, &err);
+            rc = PG_OK; /* keep draining */
+            pg_error_clear(&err);
         }
-        long item = (long)b.point * plan->n_blocks + b.block;
-        local[item] = b;
     }
-    /* the send buffers are freed below: wait for the sends even after a failure */
-    if (n_req > 0) {
-        int wrc = PG_MPI(MPI_Waitall(n_req, req, MPI_STATUSES_IGNORE), rc == PG_OK ? err : NULL);
-        if (rc == PG_OK)
-            rc = wrc;
-    }
-    for (long i = 0; i < plan->n_items; ++i)
-        if (who[i] == rank && owner_of((int)(i / plan->n_blocks), size) != rank)
-            pg_block_stats_free(&local[i]);
+    if (n_req > 0 && PG_MPI(MPI_Waitall(n_req, req, MPI_STATUSES_IGNORE), &err) == PG_OK &&
+        rs->out_len > 0)
+        PG_MPI(MPI_Waitall(rs->out_len, rs->out_req, MPI_STATUSES_IGNORE), &err);
+    for (int i = 0; i < rs->out_len; ++i)
+        pg_block_stats_free(&rs->out_blk[i]);
+    rs->out_len = 0;
+    if (err.code)
+        fail(rs, &err);
     free(req);
-    free(who);
-    return rc;
 }
 
-static int merge_owned(const pg_plan *plan, pg_block_stats *local, pg_run_result *res, pg_error *err)
+int pg_run_points(const pg_plan *plan, const int *points, int n_points, MPI_Comm comm, int quiet,
+                  const volatile sig_atomic_t *stop, const pg_sink *sink, pg_run_info *info,
+                  pg_error *err)
 {
-    const pg_job *job = plan->job;
-    for (int p = 0; p < plan->n_points; ++p) {
-        if (!res->owned[p])
-            continue;
-        if (pg_point_stats_init(&res->point[p], plan->n_obs, job->n_out, job->realizations,
-                                job->samples, err))
-            return err->code;
-        for (int b = 0; b < plan->n_blocks; ++b) {
-            pg_block_stats *blk = &local[(long)p * plan->n_blocks + b];
-            if (!blk->buf)
-                return PG_FAIL(err, PG_ERUNTIME, "block %d of point %d is missing", b, p);
-            pg_point_stats_add(&res->point[p], blk, (long)b * job->block);
-            pg_block_stats_free(blk);
+    memset(info, 0, sizeof *info);
+    run_state rs;
+    memset(&rs, 0, sizeof rs);
+    rs.plan = plan;
+    rs.points = points;
+    rs.n_points = n_points;
+    rs.n_items = (long)n_points * plan->n_blocks;
+    rs.comm = comm;
+    rs.sink = sink;
+    if (PG_MPI(MPI_Comm_rank(comm, &rs.rank), err) || PG_MPI(MPI_Comm_size(comm, &rs.size), err))
+        return err->code;
+    info->rank = rs.rank;
+    info->size = rs.size;
+    rs.own = pg_calloc((size_t)(n_points > 0 ? n_points : 1), sizeof *rs.own, err);
+    int rc = rs.own ? PG_OK : PG_ERUNTIME;
+    rc = pg_mpi_agree(comm, rc, "allocating the run's bookkeeping", err);
+    if (rc != PG_OK) {
+        free(rs.own);
+        return rc;
+    }
+    long counter = 0;
+    MPI_Win win = MPI_WIN_NULL;
+    if (rs.size > 1)
+        rc = PG_MPI(MPI_Win_create(&counter, rs.rank == 0 ? (MPI_Aint)sizeof counter : 0, sizeof counter,
+                                   MPI_INFO_NULL, comm, &win), err);
+    rc = pg_mpi_agree(comm, rc, "creating the work counter", err);
+    if (rc != PG_OK) {
+        free(rs.own);
+        return rc;
+    }
+    const double t0 = MPI_Wtime();
+    pg_progress progress;
+    pg_progress_start(&progress, rs.n_items, !quiet && rs.rank == 0);
+    work_loop(&rs, win, &counter, &progress, stop, &info->threads);
+    finish(&rs);
+    if (!rs.failed)
+        for (int j = 0; j < n_points; ++j)
+            if (owner_of(&rs, j) == rs.rank && !rs.own[j].done) {
+                pg_error e;
+                pg_error_clear(&e);
+                PG_FAIL(&e, PG_ERUNTIME, "point %d is incomplete after every rank finished", points[j]);
+                fail(&rs, &e);
+                break;
+            }
+    if (!rs.failed)
+        pg_progress_finish(&progress);
+    if (win != MPI_WIN_NULL && PG_MPI(MPI_Win_free(&win), err) && !rs.failed)
+        fail(&rs, err);
+    for (int j = 0; j < n_points; ++j) {
+        if (rs.own[j].started && !rs.own[j].done) {
+            for (int b = 0; b < plan->n_blocks; ++b)
+                pg_block_stats_free(&rs.own[j].pending[b]);
+            free(rs.own[j].pending);
+            pg_point_stats_free(&rs.own[j].st);
         }
     }
-    return PG_OK;
-}
-
-int pg_run_execute(const pg_plan *plan, MPI_Comm comm, int quiet, const volatile sig_atomic_t *stop,
-                   pg_run_result *res, pg_error *err)
-{
-    memset(res, 0, sizeof *res);
-    res->n_points = plan->n_points;
-    if (PG_MPI(MPI_Comm_rank(comm, &res->rank), err) || PG_MPI(MPI_Comm_size(comm, &res->size), err))
-        return err->code;
-    pg_block_stats *local = pg_calloc((size_t)plan->n_items, sizeof *local, err);
-    res->owned = local ? pg_calloc((size_t)plan->n_points, 1, err) : NULL;
-    res->point = res->owned ? pg_calloc((size_t)plan->n_points, sizeof *res->point, err) : NULL;
-    if (!res->point) {
-        free(local);
-        pg_run_result_free(res);
-        return PG_ERUNTIME;
+    for (int i = 0; i < rs.q_len; ++i)
+        pg_block_stats_free(&rs.queue[i]);
+    free(rs.queue);
+    free(rs.out_blk);
+    free(rs.out_req);
+    free(rs.own);
+    info->seconds = MPI_Wtime() - t0;
+    info->diverged = rs.diverged;
+    info->max_points_in_flight = rs.max_in_flight;
+    /* one verdict for all ranks: a rank that failed itself reports (the lowest of them);
+     * a rank that only heard of another's failure enters the agreement as fine */
+    rc = PG_OK;
+    if (rs.failed && !rs.err.from_peer) {
+        *err = rs.err;
+        rc = rs.err.code ? rs.err.code : PG_ERUNTIME;
     }
-    for (int p = 0; p < plan->n_points; ++p)
-        res->owned[p] = owner_of(p, res->size) == res->rank;
-
-    double t0 = MPI_Wtime();
-    int rc = work_loop(plan, comm, quiet, stop, local, &res->threads, err);
-    rc = pg_mpi_agree(comm, rc, "the integration", err);
-    if (rc == PG_OK)
-        rc = exchange(plan, comm, res->rank, res->size, local, err);
-    rc = pg_mpi_agree(comm, rc, "the exchange of block statistics", err);
-    if (rc == PG_OK)
-        rc = merge_owned(plan, local, res, err);
-    rc = pg_mpi_agree(comm, rc, "the merge of block statistics", err);
-    res->seconds = MPI_Wtime() - t0;
-    for (long i = 0; i < plan->n_items; ++i)
-        pg_block_stats_free(&local[i]);
-    free(local);
-    if (rc != PG_OK)
-        pg_run_result_free(res);
-    return rc;
-}
-
-void pg_run_result_free(pg_run_result *res)
-{
-    for (int p = 0; res->point && p < res->n_points; ++p)
-        pg_point_stats_free(&res->point[p]);
-    free(res->point);
-    free(res->owned);
-    res->point = NULL;
-    res->owned = NULL;
+    return pg_mpi_agree(comm, rc, "the integration", err);
 }

@@ -1,7 +1,10 @@
 /* Work distribution: MPI ranks take work items (point, block) dynamically from a shared
  * counter (one-sided MPI_Fetch_and_op on rank 0), OpenMP threads inside a rank do the
- * same. Block statistics then travel to the rank that owns their point (p mod ranks),
- * which merges them in block order. The scheduler knows nothing of physics. */
+ * same. A finished block travels to the rank that owns its point (the point's place in
+ * the list mod ranks), which merges blocks in block order as they arrive; when a point's
+ * last block is in, the point goes to the result sink and is forgotten. Memory per rank
+ * is therefore the points in flight, not the whole run. The scheduler knows nothing of
+ * physics or files. */
 #ifndef PG_SCHEDULER_H
 #define PG_SCHEDULER_H
 
@@ -12,18 +15,26 @@
 #include "core/stats.h"
 #include "run/plan.h"
 
-typedef struct pg_run_result {
-    int rank, size, threads;
-    int n_points;
-    unsigned char *owned;       /* [P] 1 where this rank owns the point */
-    pg_point_stats *point;      /* [P], initialised for owned points only */
-    double seconds;             /* wall time of the integration */
-} pg_run_result;
+/* Where finished points go: io/ writes them to HDF5, an optimizer or a test can keep them
+ * in memory. point_done is called on the owner rank only, by one thread per rank (the one
+ * that makes the MPI calls), with no other MPI or sink call running on that rank. */
+typedef struct pg_sink {
+    void *ctx;
+    int (*point_done)(void *ctx, int point, const pg_point_stats *st, pg_error *err);
+} pg_sink;
 
-/* stop, when not NULL, is polled between work items: once it is nonzero no further items
- * are taken and the run fails (a signal handler sets it). */
-int pg_run_execute(const pg_plan *plan, MPI_Comm comm, int quiet, const volatile sig_atomic_t *stop,
-                   pg_run_result *res, pg_error *err);
-void pg_run_result_free(pg_run_result *res);
+typedef struct pg_run_info {
+    int rank, size, threads;
+    double seconds;             /* wall time of the run */
+    long long diverged;         /* realizations left out, over the points this rank owned */
+    int max_points_in_flight;   /* the most points this rank held partial statistics for */
+} pg_run_info;
+
+/* Integrate the listed points of the plan (all ranks call it together with the same
+ * list). stop, when not NULL, is polled between work items and inside long ones: once it
+ * is nonzero no further items are taken and the run fails with PG_EINTERRUPTED. */
+int pg_run_points(const pg_plan *plan, const int *points, int n_points, MPI_Comm comm, int quiet,
+                  const volatile sig_atomic_t *stop, const pg_sink *sink, pg_run_info *info,
+                  pg_error *err);
 
 #endif

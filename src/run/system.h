@@ -10,13 +10,17 @@
 typedef struct pg_system {
     const pg_model *model;
     const pg_excitation *ex;
-    double *acc;      /* [stride] ground acceleration of each lane (per-thread buffer) */
-    double *scratch;  /* [model->scratch_rows * stride] for the model */
+    const double *aux;     /* [n_aux * stride] the model's auxiliary state (per-thread) */
+    double *input;         /* [n_input * stride] the excitation's output (per-thread) */
+    double *feedback;      /* [n_expose * stride] what the model exposes (per-thread) */
+    double *scratch;       /* [model->scratch_rows * stride] for the model */
+    pg_noise_entry *entry; /* [ex->n_entries], rows shifted past the model's states */
 } pg_system;
 
 int pg_system_n_state(const pg_model *m, const pg_excitation *ex);
 
-/* Fill sde so that its drift evaluates sys (which must outlive it). */
-void pg_system_sde(const pg_system *sys, pg_sde *sde);
+/* Fill sde so that its drift evaluates sys (which must outlive it); the noise entries are
+ * written to sys->entry. */
+void pg_system_sde(pg_system *sys, pg_sde *sde);
 
 #endif

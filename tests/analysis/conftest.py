@@ -1,5 +1,5 @@
 """Fixtures for the analysis tests: synthetic pagoda result files written with
-h5py exactly as docs/hdf5-schema.md (schema version 1) describes them, and a
+h5py exactly as docs/hdf5-schema.md (schema version 2) describes them, and a
 helper that runs the command line in a separate interpreter.
 
 The files are built from a short list of design points whose mean peaks are
@@ -61,9 +61,9 @@ def sweep(positions: Sequence[float], modes: Sequence[int], peak) -> list:
 
 
 def write_results(path: Path, points: Sequence[Point], *, form: str = "single_mode",
-                  n_modes: int = 2, realizations: int = 8, schema_version=1,
+                  n_modes: int = 2, realizations: int = 8, schema_version=2,
                   per_realization: bool = True, samples: int = 0) -> Path:
-    """Write a schema-1 pagoda file with the given points and return its path."""
+    """Write a schema-2 pagoda file with the given points and return its path."""
     n_points = len(points)
     n_max = max(len(p.positions) for p in points)
     with h5py.File(path, "w") as h5:
@@ -120,9 +120,12 @@ def _write_design(h5: h5py.File, points: Sequence[Point], n_max: int) -> None:
     position = np.full((len(points), n_max), np.nan)
     for i, point in enumerate(points):
         position[i, :len(point.positions)] = point.positions
-    h5["/design/position"] = position
-    h5["/design/n_outriggers"] = np.array([len(p.positions) for p in points], dtype=np.int32)
-    h5["/design/mode"] = np.array([p.mode for p in points], dtype=np.int32)
+    h5["/design/model.positions"] = position
+    h5["/design/model.positions"].attrs["axis_index"] = 0
+    h5["/design/model.positions"].attrs["grouping"] = 0
+    h5["/design/model.mode"] = np.array([p.mode for p in points], dtype=np.int64)
+    h5["/design/model.mode"].attrs["axis_index"] = 1
+    h5["/design/model.mode"].attrs["grouping"] = 1
     h5["/design/complete"] = np.array([p.complete for p in points], dtype=np.uint8)
 
 
@@ -157,6 +160,9 @@ def _write_observable(h5: h5py.File, name: str, units: str, points: Sequence[Poi
     group["peak_rms"] = rms.max(axis=1)
     group["t_peak_rms"] = time[rms.argmax(axis=1)]
     group["mean_time_rms"] = 0.5 * mean_peak
+    group["mean_time_rms_se"] = 0.05 * mean_peak
+    group["mean_t_peak"] = np.full(len(points), time[-1] / 2)
+    group["mean_t_peak_se"] = np.full(len(points), time[-1] / 20)
     group["rms"] = rms
     group["mean"] = np.zeros_like(rms)
     if per_realization:

@@ -45,7 +45,7 @@ def test_summary_table(sweep_file):
     proc = run_cli("summary", str(sweep_file))
     assert proc.returncode == 0, proc.stderr
     lines = proc.stdout.splitlines()
-    assert "schema 1" in lines[0] and lines[1].startswith("observable theta [1]")
+    assert "schema 2" in lines[0] and lines[1].startswith("observable theta [1]")
     assert lines[2].split()[:3] == ["point", "positions", "mode"]
     rows = lines[3:-1]
     assert len(rows) == 13

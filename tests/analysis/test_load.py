@@ -7,6 +7,7 @@ import pytest
 
 from conftest import DT, N_TIMES, OUTPUT_EVERY, Point
 from pagoda_analysis import PagodaFileError, load
+from pagoda_analysis.points import outrigger_counts, positions_of
 
 MIXED = [
     Point(positions=(0.9,), mode=1, mean_peak=2.0, se=0.1),
@@ -18,11 +19,14 @@ MIXED = [
 def test_design_arrays_round_trip(make_results):
     res = load(make_results(MIXED))
     assert res.n_points == 3
-    assert res.position.shape == (3, 5)
-    assert res.position[0, 0] == 0.9 and np.all(np.isnan(res.position[0, 1:]))
-    assert res.positions_of(1) == (0.277, 0.379, 0.481, 0.583, 0.65)
-    assert res.n_outriggers.tolist() == [1, 5, 1]
-    assert res.mode.tolist() == [1, 1, 2]
+    position = res.axis("model.positions")
+    assert list(res.axes) == ["model.positions", "model.mode"] and res.grouping == ("model.mode",)
+    assert position.shape == (3, 5)
+    assert position[0, 0] == 0.9 and np.all(np.isnan(position[0, 1:]))
+    assert positions_of(res, 1) == (0.277, 0.379, 0.481, 0.583, 0.65)
+    assert outrigger_counts(res).tolist() == [1, 5, 1]
+    assert res.axis("model.mode").tolist() == [1, 1, 2]
+    assert [sorted(g) for g in res.groups()] == [[0, 1], [2]]
     assert res.complete.tolist() == [True, True, False]
 
 
@@ -44,7 +48,7 @@ def test_time_and_results_round_trip(make_results):
 
 def test_root_attributes_are_plain_python(make_results):
     res = load(make_results(MIXED))
-    assert res.schema_version == 1
+    assert res.schema_version == 2
     assert res.attrs["git_commit"] == "unknown"  # written as fixed-length bytes
     assert res.attrs["seed"] == 42 and isinstance(res.attrs["seed"], int)
     assert res.attrs["form"] == "single_mode"
@@ -71,7 +75,7 @@ def test_coupled_form(make_results):
     assert res.sample_observables == ("q1", "q2", "q3", "tip", "tip_dot")
 
 
-@pytest.mark.parametrize("version", [0, 2, 1.5, "1"])
+@pytest.mark.parametrize("version", [0, 1, 2.5, "2"])
 def test_unknown_schema_version_is_refused(make_results, version):
     path = make_results(MIXED, schema_version=version)
     with pytest.raises(PagodaFileError, match="schema_version"):
@@ -120,9 +124,9 @@ def test_rms_with_wrong_time_length_is_refused(make_results):
 def test_row_count_mismatch_is_refused(make_results):
     path = make_results(MIXED)
     with h5py.File(path, "a") as h5:
-        del h5["/design/mode"]
-        h5["/design/mode"] = np.array([1, 1], dtype=np.int32)
-    with pytest.raises(PagodaFileError, match="/design/mode"):
+        del h5["/design/model.mode"]
+        h5["/design/model.mode"] = np.array([1, 1], dtype=np.int32)
+    with pytest.raises(PagodaFileError, match="/design/model.mode"):
         load(path)
 
 

@@ -6,6 +6,9 @@ import pytest
 from conftest import Point, sweep
 from pagoda_analysis import load
 from pagoda_analysis.points import (
+    mode_values,
+    outrigger_counts,
+    positions_of,
     availability,
     best_positions,
     configuration_labels,
@@ -20,7 +23,7 @@ def test_best_position_per_mode(sweep_file):
     best = best_positions(res, "theta")
     assert {m: b.position for m, b in best.items()} == {1: 0.6, 2: 0.3, 3: 0.9}
     assert best[2].mean_peak == pytest.approx(3.0)
-    assert res.positions_of(best[3].point) == (0.9,) and res.mode[best[3].point] == 3
+    assert positions_of(res, best[3].point) == (0.9,) and mode_values(res)[best[3].point] == 3
 
 
 def test_best_position_ignores_the_traps(sweep_file):
@@ -29,10 +32,10 @@ def test_best_position_ignores_the_traps(sweep_file):
     two-outrigger point."""
     res = load(sweep_file)
     naive = int(np.nanargmin(res.observable("theta").mean_peak))
-    assert res.n_outriggers[naive] == 2 or not res.complete[naive]
-    mode1 = np.flatnonzero((res.mode == 1) & (res.n_outriggers == 1))
+    assert outrigger_counts(res)[naive] == 2 or not res.complete[naive]
+    mode1 = np.flatnonzero((mode_values(res) == 1) & (outrigger_counts(res) == 1))
     naive1 = mode1[np.argmin(res.observable("theta").mean_peak[mode1])]
-    assert res.positions_of(naive1) == (0.9,)
+    assert positions_of(res, naive1) == (0.9,)
     assert best_positions(res, "theta")[1].position == 0.6
 
 

@@ -610,7 +610,7 @@ def test_run_set_is_written_to_job_text(tmp_path):
         assert int(f.attrs["realizations"]) == 123
         assert int(f.attrs["seed"]) == 99
         assert f["results/theta/peak"].shape == (1, 123)
-        assert f["design/position"][0, 0] == 0.45
+        assert f["design/model.positions"][0, 0] == 0.45
         assert f["coefficients/beta"][0] == 0.0
 
 

@@ -177,8 +177,9 @@ def test_reference_run_is_complete(runs, job):
     p = POINTS[job]
     with h5py.File(runs[(job, REFERENCE)], "r") as f:
         assert int(f.attrs["realizations"]) == R
-        form = f.attrs["form"]
-        form = form.decode() if isinstance(form, bytes) else str(form)
+        text = f.attrs["job_text"]
+        text = text.decode() if isinstance(text, bytes) else str(text)
+        form = "coupled" if 'form = "coupled"' in text else "single_mode"
         assert form == ("single_mode" if job == "single" else "coupled")
         assert list(f["design/complete"][()]) == [1] * p
         obs = [k for k in f["results"] if isinstance(f["results"][k], h5py.Group)]
@@ -197,7 +198,7 @@ def test_reference_run_is_complete(runs, job):
             assert diverged.sum() > 0
             assert np.isnan(f["results/tip/peak"][()]).any()
         else:
-            assert np.isnan(f["design/position"][()]).any()
+            assert np.isnan(f["design/model.positions"][()]).any()
     assert (R % BLOCK) != 0, "the last block must be partial"
 
 
@@ -267,7 +268,7 @@ def test_common_random_numbers_same_model_same_results(tmp_path, job, layout):
     out = run_job(tmp_path, JOBS[job], tmp_path / "crn.h5", ranks=ranks, threads=threads,
                   sets=CRN_SETS[job])
     with h5py.File(out, "r") as f:
-        assert f["design/position"][0, 0] != f["design/position"][1, 0]
+        assert f["design/model.positions"][0, 0] != f["design/model.positions"][1, 0]
     with h5py.File(out, "r") as f:
         names = []
         f["coefficients"].visit(names.append)

@@ -375,3 +375,16 @@ def coupled_job(name, *, modes, positions, override=None, **kw):
     job["model"]["form"] = "coupled"
     job["model"]["modes"] = int(modes)
     return job
+
+
+def design_axes(f, n_points):
+    """(modes, positions [P][Nmax] NaN-padded, outrigger counts) of an open result file.
+
+    /design holds one dataset per swept setting (schema 2); a setting that was not swept
+    is absent, and comes back as None here."""
+    design = f["/design"]
+    modes = design["model.mode"][...] if "model.mode" in design else None
+    pos = design["model.positions"][...] if "model.positions" in design else None
+    nout = None if pos is None else np.count_nonzero(np.isfinite(pos), axis=1)
+    assert modes is None or modes.shape == (n_points,)
+    return modes, pos, nout

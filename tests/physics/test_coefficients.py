@@ -74,14 +74,12 @@ def test_coefficients(run, beam_name):
     out = run(job, f"coef_{beam_name}")
 
     with h5py.File(out, "r") as f:
-        modes = f["/design/mode"][...]
-        pos = f["/design/position"][...]
-        nout = f["/design/n_outriggers"][...]
+        modes, pos, nout = pp.design_axes(f, f["/design/complete"].shape[0])
         co = {k: f["/coefficients/" + k][...] for k in
               ("lambda", "omega", "gamma", "H", "beta", "V", "tip_factor")}
 
     P = len(POSITION_SETS) * 5
-    assert modes.shape == (P,), f"expected {P} points, /design/mode has shape {modes.shape}"
+    assert modes.shape == (P,), f"expected {P} points, /design/model.mode has shape {modes.shape}"
     seen = set()
     worst = {k: 0.0 for k in co}
     for p in range(P):

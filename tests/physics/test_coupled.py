@@ -190,15 +190,17 @@ def test_coupled_coefficients(run, beam_name):
     out = run(job, f"coupled_coef_{beam_name}")
     names = ["lambda", "omega", "mass", "participation", "damping", "A", "B", "gamma", "kappa",
              "tip_factor"]
-    d = _read(out, ["/coefficients/" + k for k in names] +
-              ["/design/position", "/design/n_outriggers", "/design/mode"])
+    d = _read(out, ["/coefficients/" + k for k in names] + ["/design/model.positions"])
     with h5py.File(out, "r") as f:
-        assert f.attrs["form"] in ("coupled", b"coupled")
-    assert d["/design/n_outriggers"].tolist() == [len(p) for p in COEF_POSITIONS]
-    assert d["/design/mode"].tolist() == [0] * len(COEF_POSITIONS)
+        job_text = f.attrs["job_text"]
+        job_text = job_text.decode() if isinstance(job_text, bytes) else job_text
+        assert 'form = "coupled"' in job_text
+        modes, _, nout = pp.design_axes(f, len(COEF_POSITIONS))
+    assert nout.tolist() == [len(p) for p in COEF_POSITIONS]
+    assert modes is None, "the coupled form has no mode axis"
     worst = {}
     for p, xs in enumerate(COEF_POSITIONS):
-        np.testing.assert_array_equal(d["/design/position"][p][: len(xs)], xs)
+        np.testing.assert_array_equal(d["/design/model.positions"][p][: len(xs)], xs)
         ref = pp.coupled_coefficients(M, xs, beam)
         refmap = {"lambda": ref["lambda_"], "omega": ref["omega"], "mass": ref["mass"],
                   "participation": ref["participation"], "damping": ref["damping"], "A": ref["A"],

@@ -32,7 +32,7 @@ def test_si_equals_dimensionless(run):
     with h5py.File(out_si, "r") as f:
         t_si = f["/time"][...]
         omega = f["/coefficients/omega"][...]
-        mode_si = f["/design/mode"][...]
+        mode_si = f["/design/model.mode"][...]
         res_si = {o: f[f"/results/{o}/rms"][...] for o in ("theta", "theta_dot", "tip")}
         mean_si = f["/results/theta/mean"][...]
         nv_si = f["/results/n_valid"][...]

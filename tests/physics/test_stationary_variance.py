@@ -30,9 +30,12 @@ def _check_points(out, exact_fn, label):
     """exact_fn(p, coeffs) -> (var theta, var dtheta/dtau).  Returns the z-scores."""
     zs = []
     with h5py.File(out, "r") as f:
-        modes = f["/design/mode"][...]
-        pos = f["/design/position"][...]
         nvalid = f["/results/n_valid"][...]
+        modes, pos, _ = pp.design_axes(f, len(nvalid))
+        if modes is None:
+            modes = np.ones(len(nvalid), dtype=int)
+        if pos is None:
+            pos = np.full((len(nvalid), 1), np.nan)
         div = f["/results/diverged"][...]
         rth = f["/results/theta/rms"][...]
         rthd = f["/results/theta_dot/rms"][...]

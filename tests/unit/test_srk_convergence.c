@@ -33,8 +33,9 @@ static void drift(const void *ctx, double t, const double *x, double *dx, int la
 static double covariance_error(const pg_srk_table *tab, const oscillator *o, double Q, double h)
 {
     enum { N = 2, STRIDE = 16 };
+    const pg_noise_entry entry = {.row = 1, .noise = 0, .gain = sqrt(Q)};
     pg_sde sde = {.n_state = N, .n_noise = 1, .drift = drift, .ctx = o, .n_entries = 1,
-                  .row = {1}, .noise = {0}, .gain = {sqrt(Q)}};
+                  .entry = &entry};
     pg_srk_work w;
     pg_error err;
     if (pg_srk_work_init(&w, N, STRIDE, &err))

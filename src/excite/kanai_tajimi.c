@@ -1,0 +1,105 @@
+/* Kanai-Tajimi filtered white noise (thesis Eqs. 2.2, 3.2-3.3): the bedrock white noise
+ * n(t), <n(t) n(t')> = 2 pi S0 delta(t - t') (S0 the two-sided PSD), drives
+ *     x_f'' + 2 zeta_g omega_g x_f' + omega_g^2 x_f = -n,
+ * and the ground acceleration is a = e(t) (2 zeta_g omega_g x_f' + omega_g^2 x_f), whose
+ * PSD is S0 (omega_g^4 + 4 zeta_g^2 omega_g^2 w^2)/((omega_g^2 - w^2)^2 + 4 zeta_g^2
+ * omega_g^2 w^2) times e^2. docs/models.md section 2. */
+#include <math.h>
+#include <stddef.h>
+#include <stdlib.h>
+
+#include "excite/excitation.h"
+
+typedef struct kt_params {
+    double S0, omega_g, zeta_g;
+} kt_params;
+
+static const pg_setting kt_settings[] = {
+    {.name = "S0", .kind = PG_SET_REAL, .offset = offsetof(kt_params, S0), .flags = PG_REQUIRED,
+     .lo = 0.0, .hi = NAN, .unit = "m^2/s^3",
+     .doc = "two-sided PSD of the bedrock white noise (intensity 2 pi S0); per unit tau when dimensionless"},
+    {.name = "omega_g", .kind = PG_SET_REAL, .offset = offsetof(kt_params, omega_g),
+     .flags = PG_REQUIRED | PG_LO_OPEN, .lo = 0.0, .hi = NAN, .unit = "rad/s",
+     .doc = "ground filter frequency"},
+    {.name = "zeta_g", .kind = PG_SET_REAL, .offset = offsetof(kt_params, zeta_g),
+     .flags = PG_REQUIRED | PG_LO_OPEN, .lo = 0.0, .hi = NAN, .unit = "1",
+     .doc = "ground filter damping ratio"},
+};
+
+typedef struct kt_state {
+    double omega_g, zeta_g;  /* in the model's time */
+} kt_state;
+
+static int kt_setup(const void *params, const pg_time_map *tm, pg_excitation *ex, pg_error *err)
+{
+    const kt_params *p = params;
+    kt_state *k = pg_calloc(1, sizeof *k, err);
+    if (!k)
+        return err->code;
+    ex->impl = k;
+    double S0 = p->S0, omega_g = p->omega_g;
+    if (tm->si) {
+        /* tau = omega t, the model reads a/u: the PSD of a(tau/omega)/u is
+         * omega S(omega w)/u^2, so S0 -> S0 omega / u^2 and omega_g -> omega_g/omega */
+        S0 = S0 * tm->time_scale / (tm->accel_unit * tm->accel_unit);
+        omega_g /= tm->time_scale;
+    }
+    k->omega_g = omega_g;
+    k->zeta_g = p->zeta_g;
+    ex->n_state = 2;
+    ex->output = PG_CHANNEL_GROUND_ACCEL;
+    ex->n_output = 1;
+    ex->max_rate = omega_g;
+    if (S0 > 0.0) {
+        ex->n_noise = 1;
+        if (pg_excitation_alloc_entries(ex, 1, err))
+            return err->code;
+        ex->entry[0].row = 1; /* the filter velocity */
+        ex->entry[0].noise = 0;
+        ex->entry[0].gain = -1.0 * sqrt(2.0 * M_PI * S0);
+    }
+    return PG_OK;
+}
+
+static void kt_drift(const pg_excitation *ex, double t, const double *xe, const double *feedback,
+                     double *dxe, int lanes, int stride)
+{
+    (void)t; (void)feedback;
+    const kt_state *k = ex->impl;
+    const double k1 = 2.0 * k->zeta_g * k->omega_g, k0 = k->omega_g * k->omega_g;
+    const double *restrict xf = xe, *restrict vf = xe + stride;
+    double *restrict dxf = dxe, *restrict dvf = dxe + stride;
+    for (int l = 0; l < lanes; ++l) {
+        dxf[l] = vf[l];
+        dvf[l] = -k1 * vf[l] - k0 * xf[l];
+    }
+}
+
+static void kt_output(const pg_excitation *ex, double t, double e, const double *xe,
+                      const double *feedback, double *out, int lanes, int stride)
+{
+    (void)t; (void)feedback;
+    const kt_state *k = ex->impl;
+    const double c1 = e * 2.0 * k->zeta_g * k->omega_g, c0 = e * k->omega_g * k->omega_g;
+    const double *restrict xf = xe, *restrict vf = xe + stride;
+    for (int l = 0; l < lanes; ++l)
+        out[l] = c1 * vf[l] + c0 * xf[l];
+}
+
+static void kt_release(pg_excitation *ex)
+{
+    free(ex->impl);
+    ex->impl = NULL;
+}
+
+const pg_excitation_type pg_excitation_kanai_tajimi = {
+    .schema = {.name = "kanai_tajimi",
+               .doc = "Kanai-Tajimi filtered white noise ground acceleration (thesis Eq. 2.2)",
+               .settings = kt_settings, .n_settings = PG_COUNT_OF(kt_settings),
+               .params_size = sizeof(kt_params)},
+    .uses_envelope = 1,
+    .setup = kt_setup,
+    .drift = kt_drift,
+    .output = kt_output,
+    .release = kt_release,
+};
