@@ -22,10 +22,8 @@ SCALAR = os.path.join(ROOT, "build", "bench", "bench_baseline_scalar")
 ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
            OPENBLAS_NUM_THREADS="1")
 
-SINGLE = ["jobs/eb_position_sweep.cfg", "--set", "sweep.position=[0.5]", "--set", "sweep.mode=[1]",
-          "--set", "job.realizations=8192"]              # 8192 x 6000 steps
-COUPLED = ["jobs/eb_coupled_position_sweep.cfg", "--set", "sweep.position=[0.5]",
-           "--set", "job.realizations=2048", "--set", "job.duration=60"]  # 2048 x 6000 steps
+SINGLE = ["bench/eb_single_mode.cfg"]   # 8192 x 6000 steps, the baselines' problem
+COUPLED = ["bench/eb_coupled.cfg"]      # 2048 x 6000 steps
 
 
 def timed(cmd, env):

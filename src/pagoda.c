@@ -171,9 +171,13 @@ static int output_path(const cli *c, char *buf, size_t n, pg_error *err)
     return PG_OK;
 }
 
-static double work_of(const pg_job *job)
+/* Realization-steps of the whole run (points may step differently: job.steps_per_period). */
+static double work_of(const pg_job *job, const pg_plan *plan)
 {
-    return (double)job->n_points * (double)job->realizations * (double)job->n_steps;
+    double steps = 0.0;
+    for (int p = 0; p < plan->n_points; ++p)
+        steps += (double)plan->pt[p].n_steps;
+    return steps * (double)job->realizations;
 }
 
 /* The natural periods and damping the plan's first points see, in seconds where known. */
@@ -183,9 +187,14 @@ static void print_point_dynamics(const pg_job *job, const pg_plan *plan, int p)
     char desc[400];
     pg_job_describe_point(job, p, desc, sizeof desc);
     printf("  point %d: %s\n", p, desc[0] ? desc : "(no sweep)");
-    printf("    model time tau = %.6g t; step h = %.4g tau; fastest rate x h = %.3g\n",
-           pp->model.time_scale, pp->h,
-           pp->h * (pp->model.max_rate > pp->ex.max_rate ? pp->model.max_rate : pp->ex.max_rate));
+    printf("    model time tau = %.6g t; step h = %.4g tau (%d per job.dt); h omega_max = %.3g\n",
+           pp->model.time_scale, pp->h, pp->substeps,
+           pp->h * (pp->model.omega_max > pp->ex.max_rate ? pp->model.omega_max : pp->ex.max_rate));
+    for (int n = 0; n < pp->model.n_modal; ++n)
+        printf(pp->model.n_modal == 1 ? "    natural period%.0d: %.4g s, damping ratio %.3g %%\n"
+                                      : "    natural period of mode %d: %.4g s, damping ratio %.3g %%\n",
+               pp->model.n_modal == 1 ? 0 : n + 1, pp->model.period_s[n],
+               100.0 * pp->model.damping_ratio[n]);
 }
 
 static int command_check(const cli *c, pg_error *err)
@@ -195,6 +204,8 @@ static int command_check(const cli *c, pg_error *err)
     if (pg_job_load(&job, c->target, c->n_sets, c->sets, err))
         return err->code;
     int rc = pg_plan_build(&plan, &job, err);
+    if (rc == PG_OK && plan.warning[0])
+        fprintf(stderr, "pagoda: warning: %s\n", plan.warning);
     if (rc == PG_OK) {
         printf("%s: job \"%s\", model %s, excitation %s%s%s, integrator %s\n", c->target, job.name,
                job.model, job.excitation_type->schema.name, job.envelope_type ? " with envelope " : "",
@@ -207,7 +218,7 @@ static int command_check(const cli *c, pg_error *err)
                plan.n_blocks, job.block);
         printf("  steps: %ld of %g %s (%d output times)\n", job.n_steps, job.dt,
                job.units_si ? "s" : "tau", job.n_out);
-        printf("  work: %ld items, %.4g realization-steps\n", plan.n_items, work_of(&job));
+        printf("  work: %ld items, %.4g realization-steps\n", plan.n_items, work_of(&job, &plan));
         /* what the results occupy: in the file, and held in memory per rank during the run
          * (a point's statistics live only while its blocks are being merged) */
         const double per_point = 8.0 * (plan.n_obs * (2.0 * job.n_out + (double)job.samples * job.n_out + 2.0) +
@@ -246,9 +257,12 @@ static int command_run(const cli *c, int rank, int size, pg_error *err)
         rc = err->code;
     else if (!ok && rank != 0)
         rc = PG_FAIL(err, PG_EINPUT, "rank 0 rejected the output path");
+    /* after every input check, so that a bad input is still one line */
+    if (rc == PG_OK && rank == 0 && plan.warning[0])
+        fprintf(stderr, "pagoda: warning: %s\n", plan.warning);
     if (rc == PG_OK && !c->quiet && rank == 0)
-        fprintf(stderr, "pagoda: %s: %d points x %ld realizations x %ld steps = %.3g realization-steps on %d rank(s)\n",
-                job.name, job.n_points, job.realizations, job.n_steps, work_of(&job), size);
+        fprintf(stderr, "pagoda: %s: %d points x %ld realizations = %.3g realization-steps on %d rank(s)\n",
+                job.name, job.n_points, job.realizations, work_of(&job, &plan), size);
     int threads = 1;
 #ifdef _OPENMP
     threads = omp_get_max_threads();
@@ -282,7 +296,7 @@ static int command_run(const cli *c, int rank, int size, pg_error *err)
             fprintf(stderr, "pagoda: wrote %s: %d points, %lld of %.0f realizations diverged and were left out\n",
                     out, job.n_points, total, (double)job.n_points * job.realizations);
             fprintf(stderr, "pagoda: %.1f s on %d rank(s) x %d thread(s), %.3g realization-steps/s\n",
-                    info.seconds, size, info.threads, work_of(&job) / info.seconds);
+                    info.seconds, size, info.threads, work_of(&job, &plan) / info.seconds);
         }
     }
     free(points);

@@ -81,6 +81,7 @@ static int load_job_section(const pg_cfg *c, pg_job *job, pg_error *err)
     job->output_every = (int)js.output_every;
     job->block = js.block;
     job->common_random_numbers = js.common_random_numbers;
+    job->steps_per_period = js.steps_per_period;
     pg_setting_where(c, config_setting_get_member(g, "dt"), job->dt_where, sizeof job->dt_where);
     double steps = round(job->duration / job->dt);
     if (steps >= 4294967295.0)

@@ -58,6 +58,7 @@ typedef struct pg_job {
     char integrator[32];
     int block;
     int common_random_numbers;
+    long steps_per_period;     /* 0: off */
 
     const pg_model_type *model_type;
     const pg_excitation_type *excitation_type;

@@ -37,6 +37,12 @@ static const pg_setting job_settings[PG_JOB_COUNT] = {
     [PG_JOB_CRN] = {.name = "common_random_numbers", .kind = PG_SET_BOOL,
                     .offset = offsetof(pg_job_settings, common_random_numbers), .def = 1, .unit = "",
                     .doc = "every design point sees the same noise (paired comparisons); false keys it by point"},
+    [PG_JOB_STEPS_PER_PERIOD] = {.name = "steps_per_period", .kind = PG_SET_LONG,
+                                 .offset = offsetof(pg_job_settings, steps_per_period), .lo = 0, .hi = 1.0e6,
+                                 .def = 0, .unit = "steps",
+                                 .doc = "0: every point steps with dt; N > 0: each point divides dt into the fewest "
+                                        "equal substeps that resolve the model's period (the analysed mode's, or the "
+                                        "fastest retained mode's) with >= N steps; dt then sets the output grid"},
 };
 
 const pg_schema pg_job_schema = {

@@ -1,4 +1,6 @@
 #include <math.h>
+#include <stdlib.h>
+#include <string.h>
 
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_integration.h>
@@ -111,4 +113,60 @@ int pg_cantilever_integrals(int M, const double *lambda, double *mass, double *p
     gsl_set_error_handler(old);
     gsl_integration_workspace_free(ws);
     return rc;
+}
+
+/* Outer and inner Gauss-Legendre orders: the integrands are entire functions with at most
+ * ~15 oscillation half-periods on [0, 1] (mode 5), for which 64 nodes are exact to
+ * rounding; G is integrated on [0, xi] with 48 nodes. */
+#define OUTER_NODES 64
+#define INNER_NODES 48
+
+int pg_cantilever_inextensible_tensors(int M, const double *lambda, double *C, double *N,
+                                       pg_error *err)
+{
+    gsl_integration_glfixed_table *outer = gsl_integration_glfixed_table_alloc(OUTER_NODES);
+    gsl_integration_glfixed_table *inner = outer ? gsl_integration_glfixed_table_alloc(INNER_NODES) : NULL;
+    const size_t M2 = (size_t)M * M;
+    double *G = inner ? calloc((size_t)OUTER_NODES * M2, sizeof(double)) : NULL;
+    if (!G) {
+        if (inner)
+            gsl_integration_glfixed_table_free(inner);
+        if (outer)
+            gsl_integration_glfixed_table_free(outer);
+        return PG_FAIL(err, PG_ERUNTIME, "out of memory for the inextensible tensors");
+    }
+    memset(C, 0, M2 * M2 * sizeof(double));
+    memset(N, 0, M2 * M2 * sizeof(double));
+    for (size_t q = 0; q < OUTER_NODES; ++q) {
+        double xi, w;
+        gsl_integration_glfixed_point(0.0, 1.0, q, &xi, &w, outer);
+        double d1[PG_CANTILEVER_MAX_MODES], d2[PG_CANTILEVER_MAX_MODES];
+        for (int i = 0; i < M; ++i) {
+            d1[i] = pg_cantilever_shape(lambda[i], 1, xi);
+            d2[i] = pg_cantilever_shape(lambda[i], 2, xi);
+        }
+        double *g = G + q * M2;
+        for (size_t r = 0; r < INNER_NODES; ++r) {
+            double s, v;
+            gsl_integration_glfixed_point(0.0, xi, r, &s, &v, inner);
+            double e1[PG_CANTILEVER_MAX_MODES];
+            for (int i = 0; i < M; ++i)
+                e1[i] = pg_cantilever_shape(lambda[i], 1, s);
+            for (int i = 0; i < M; ++i)
+                for (int j = 0; j < M; ++j)
+                    g[i * M + j] += v * e1[i] * e1[j];
+        }
+        for (int i = 0; i < M; ++i)
+            for (int j = 0; j < M; ++j)
+                for (int k = 0; k < M; ++k)
+                    for (int l = 0; l < M; ++l) {
+                        const size_t at = ((size_t)(i * M + j) * M + k) * M + l;
+                        C[at] += w * d2[i] * d2[j] * d1[k] * d1[l];
+                        N[at] += w * g[i * M + j] * g[k * M + l];
+                    }
+    }
+    free(G);
+    gsl_integration_glfixed_table_free(inner);
+    gsl_integration_glfixed_table_free(outer);
+    return PG_OK;
 }

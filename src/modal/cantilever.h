@@ -20,4 +20,12 @@ double pg_cantilever_shape(double lambda, int deriv, double xi);
 int pg_cantilever_integrals(int M, const double *lambda, double *mass, double *part, double *A,
                             double *B, pg_error *err);
 
+/* The tensors of the inextensible cantilever's third-order nonlinearity (docs/models.md
+ * section 3.5), for M modes, flat [i][j][k][l] (M^4 entries each):
+ *   C[ijkl] = int X_i'' X_j'' X_k' X_l' dxi             (curvature)
+ *   N[ijkl] = int G_ij G_kl dxi,  G_ij(xi) = int_0^xi X_i' X_j'   (axial inertia)
+ * by fixed Gauss-Legendre quadrature (GSL), nested for G. */
+int pg_cantilever_inextensible_tensors(int M, const double *lambda, double *C, double *N,
+                                       pg_error *err);
+
 #endif

@@ -1,14 +1,23 @@
-/* Euler-Bernoulli cantilever core with N viscous damped outriggers and the geometric
- * (axial-stretching) cubic nonlinearity: thesis Eq. 3.1, projected on the clamped-free
- * modes. Derivation and departures from the printed Eq. 3.9: docs/models.md.
+/* Euler-Bernoulli cantilever core with N viscous damped outriggers (thesis Eq. 3.1),
+ * projected on the clamped-free modes, with a choice of cubic nonlinearity
+ * (model.cubic; derivations and departures from the printed Eq. 3.9: docs/models.md):
  *
- * single_mode (Eq. 3.9, tau = omega_n t, theta = q_n/L), states [theta, theta']:
- *   theta'' + (gamma + H) theta' + theta - beta theta^3 = -V a
+ * single_mode (tau = omega_n t, theta = q_n/L), states [theta, theta']:
+ *   (1 + b theta^2) theta'' + (gamma + H) theta' + theta - beta theta^3 + b theta theta'^2 = -V a
+ *   energy:       beta = -kappa A_nn^2 / M_n (hardening), b = 0
+ *   strong_form:  beta = +kappa A_nn B_nn / M_n (the thesis' projection), b = 0
+ *   inextensible: beta = -alpha_n = -2 C_nnnn / (lambda_n^4 M_n), b = N_nnnn / M_n
+ *   none:         beta = b = 0
  * coupled (tau = omega_1 t), states [theta_1..theta_M, theta_1'..theta_M']:
- *   theta_n'' + gamma r_n theta_n' + sum_k h_nk theta_k'/M_n + r_n^2 theta_n
- *       - (kappa/M_n) (theta^T A theta) (B theta)_n = -(P_n/M_n) a,   r_n = (lambda_n/lambda_1)^2
- */
+ *   M_n theta_n'' + gamma r_n M_n theta_n' + sum_k h_nk theta_k' + r_n^2 M_n theta_n
+ *       + f_n(theta, theta', theta'') = -P_n a,   r_n = (lambda_n/lambda_1)^2
+ *   energy:       f_n = kappa (theta^T A theta) (A theta)_n
+ *   strong_form:  f_n = -kappa (theta^T A theta) (B theta)_n   (not a gradient: no energy)
+ *   inextensible: f_n = sum N[n,k,l,i] theta_k theta_i theta_l'' + sum N[n,k,i,j] theta_k
+ *                 theta_i' theta_j' + sum Gamma[n,j,k,l] theta_j theta_k theta_l
+ *                 (a state-dependent mass matrix: solved per lane by Cholesky) */
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -17,24 +26,44 @@
 #include "models/model.h"
 
 #define PG_MAX_OUTRIGGERS 5
-
 #define MMAX PG_CANTILEVER_MAX_MODES
+
+enum { FORM_SINGLE_MODE, FORM_COUPLED };
+enum { CUBIC_ENERGY, CUBIC_STRONG_FORM, CUBIC_INEXTENSIBLE, CUBIC_NONE };
+enum { PRESET_TIMBER, PRESET_THESIS };
+
+/* Beam data of the presets: the thesis' Table 3.1 column (L, m, I, S, gamma) with its
+ * printed E = 12 MPa, and the same column as timber with E = 12 GPa (docs/models.md 3.6:
+ * the printed column would buckle under its own weight, m g L^3 / EI = 8.4 > 7.84). */
+typedef struct beam_preset {
+    double L, m, E, I, S, gamma;
+} beam_preset;
+
+static const beam_preset presets[] = {
+    [PRESET_TIMBER] = {20.78, 760.0, 12.0e9, 0.667, 2.9, 0.009},
+    [PRESET_THESIS] = {20.78, 760.0, 12.0e6, 0.667, 2.9, 0.009},
+};
 
 /* What drift and observe need, prepared by setup (m->impl). */
 typedef struct eb_coefficients {
-    int coupled;
+    int coupled, cubic;
     int M;                    /* modes integrated: 1 in the single-mode form */
     /* single mode */
     double damping;           /* gamma + H */
-    double beta, V, tip;
-    /* coupled */
+    double beta, b_inertia, V, tip;
+    /* coupled, rows multiplied back by M_n (the inextensible mass matrix couples them) */
     double gamma;
+    double mass[MMAX];        /* M_n */
     double rate[MMAX];        /* r_n = (lambda_n / lambda_1)^2 */
+    double h[MMAX][MMAX];     /* h_nk */
     double hM[MMAX][MMAX];    /* h_nk / M_n */
+    double kK[MMAX][MMAX];    /* cubic row factor / M_n: kappa B_nk (strong form), -kappa A_nk (energy) */
     double A[MMAX][MMAX];
-    double kB[MMAX][MMAX];    /* kappa B_nk / M_n */
-    double Vn[MMAX];          /* P_n / M_n */
+    double B[MMAX][MMAX];
+    double kappa;
+    double P[MMAX];           /* P_n */
     double tipn[MMAX];        /* L X_n(1) */
+    double *N, *Gamma;        /* [M^4] inextensible tensors (NULL otherwise) */
 } eb_coefficients;
 
 static const eb_coefficients *coefficients_of(const pg_model *m)
@@ -44,7 +73,9 @@ static const eb_coefficients *coefficients_of(const pg_model *m)
 
 /* The model's settings (schema below). */
 typedef struct eb_params {
-    int form;                          /* 0 single_mode, 1 coupled */
+    int form;
+    int cubic;
+    int preset;
     int modes, mode;
     double positions[PG_MAX_OUTRIGGERS];
     int n_positions;
@@ -55,10 +86,9 @@ typedef struct eb_params {
     double ov_gamma, ov_H, ov_beta, ov_V, ov_kappa;
 } eb_params;
 
-enum { FORM_SINGLE_MODE, FORM_COUPLED };
-
-enum { S_FORM, S_MODES, S_MODE, S_POSITIONS, S_N_OUTRIGGERS, S_L, S_M, S_E, S_I, S_S, S_GAMMA,
-       S_C_D, S_R, S_INITIAL, S_OV_GAMMA, S_OV_H, S_OV_BETA, S_OV_V, S_OV_KAPPA, S_COUNT };
+enum { S_FORM, S_CUBIC, S_PRESET, S_MODES, S_MODE, S_POSITIONS, S_N_OUTRIGGERS, S_L, S_M, S_E, S_I,
+       S_S, S_GAMMA, S_C_D, S_R, S_INITIAL, S_OV_GAMMA, S_OV_H, S_OV_BETA, S_OV_V, S_OV_KAPPA,
+       S_COUNT };
 
 #define REAL(id, key, field, fl, low, def_, unit_, doc_)                                       \
     [id] = {.name = key, .kind = PG_SET_REAL, .offset = offsetof(eb_params, field), .flags = fl, \
@@ -67,7 +97,14 @@ enum { S_FORM, S_MODES, S_MODE, S_POSITIONS, S_N_OUTRIGGERS, S_L, S_M, S_E, S_I,
 static const pg_setting eb_settings[S_COUNT] = {
     [S_FORM] = {.name = "form", .kind = PG_SET_CHOICE, .offset = offsetof(eb_params, form),
                 .flags = PG_GROUPING, .choices = "single_mode|coupled", .def = 0, .unit = "",
-                .doc = "single_mode: Eq. 3.9 for one mode at a time; coupled: Galerkin system of `modes` modes"},
+                .doc = "single_mode: one mode at a time (Eq. 3.9); coupled: Galerkin system of `modes` modes"},
+    [S_CUBIC] = {.name = "cubic", .kind = PG_SET_CHOICE, .offset = offsetof(eb_params, cubic),
+                 .flags = PG_GROUPING, .choices = "energy|strong_form|inextensible|none", .def = 0,
+                 .unit = "", .doc = "the nonlinearity: energy-consistent stretching (default), the thesis' "
+                                    "strong-form projection, the inextensible free-top beam, or linear"},
+    [S_PRESET] = {.name = "preset", .kind = PG_SET_CHOICE, .offset = offsetof(eb_params, preset),
+                  .flags = PG_GROUPING, .choices = "timber|thesis_table_3_1", .def = 0, .unit = "",
+                  .doc = "beam data L, m, E, I, S, gamma not given: Table 3.1 with E = 12 GPa (timber), or as printed (E = 12 MPa)"},
     [S_MODES] = {.name = "modes", .kind = PG_SET_INT, .offset = offsetof(eb_params, modes),
                  .flags = PG_GROUPING, .lo = 1, .hi = MMAX, .def = 5, .unit = "1",
                  .doc = "modes available (single_mode) or integrated together (coupled)"},
@@ -81,12 +118,13 @@ static const pg_setting eb_settings[S_COUNT] = {
     [S_N_OUTRIGGERS] = {.name = "n_outriggers", .kind = PG_SET_INT, .offset = offsetof(eb_params, n_outriggers),
                         .lo = 1, .hi = PG_MAX_OUTRIGGERS, .def = 0, .unit = "1",
                         .doc = "optional: the number of outriggers, checked against every point's positions"},
-    REAL(S_L, "L", L, PG_LO_OPEN, 0.0, 20.78, "m", "core height (thesis Table 3.1)"),
-    REAL(S_M, "m", m, PG_LO_OPEN, 0.0, 760.0, "kg/m", "mass per unit length (Table 3.1)"),
-    REAL(S_E, "E", E, PG_LO_OPEN, 0.0, 12.0e6, "Pa", "Young's modulus (Table 3.1 prints 12 MPa)"),
-    REAL(S_I, "I", I, PG_LO_OPEN, 0.0, 0.667, "m^4", "second moment of area (Table 3.1)"),
-    REAL(S_S, "S", S, PG_LO_OPEN, 0.0, 2.9, "m^2", "cross-section area (Table 3.1)"),
-    REAL(S_GAMMA, "gamma", gamma, 0, 0.0, 0.009, "1", "structural damping gamma of Eq. 3.9 (2 zeta_n)"),
+    REAL(S_L, "L", L, PG_LO_OPEN | PG_UNSET, 0.0, NAN, "m", "core height (preset: 20.78, Table 3.1)"),
+    REAL(S_M, "m", m, PG_LO_OPEN | PG_UNSET, 0.0, NAN, "kg/m", "mass per unit length (preset: 760, Table 3.1)"),
+    REAL(S_E, "E", E, PG_LO_OPEN | PG_UNSET, 0.0, NAN, "Pa", "Young's modulus (preset: 12e9 timber, 12e6 as printed)"),
+    REAL(S_I, "I", I, PG_LO_OPEN | PG_UNSET, 0.0, NAN, "m^4", "second moment of area (preset: 0.667, Table 3.1)"),
+    REAL(S_S, "S", S, PG_LO_OPEN | PG_UNSET, 0.0, NAN, "m^2", "cross-section area (preset: 2.9, Table 3.1)"),
+    REAL(S_GAMMA, "gamma", gamma, PG_UNSET, 0.0, NAN, "1",
+         "structural damping gamma of Eq. 3.9 = 2 zeta in every mode (preset: 0.009)"),
     REAL(S_C_D, "C_d", C_d, 0, 0.0, 5000.0, "N s/m", "damper coefficient of each outrigger damper"),
     REAL(S_R, "r", r, PG_LO_OPEN, 0.0, 2.0, "m", "damper arm: distance of the dampers from the core axis"),
     [S_INITIAL] = {.name = "initial", .kind = PG_SET_REALS, .offset = offsetof(eb_params, initial),
@@ -98,7 +136,7 @@ static const pg_setting eb_settings[S_COUNT] = {
     REAL(S_OV_H, "override.H", ov_H, PG_UNSET, 0.0, NAN, "1",
          "single_mode: replaces the computed outrigger damping H"),
     REAL(S_OV_BETA, "override.beta", ov_beta, PG_UNSET, NAN, NAN, "1",
-         "single_mode: replaces the computed cubic coefficient beta"),
+         "single_mode: replaces the computed cubic stiffness coefficient beta (term -beta theta^3)"),
     REAL(S_OV_V, "override.V", ov_V, PG_UNSET, NAN, NAN, "1",
          "single_mode: replaces the computed participation V"),
     REAL(S_OV_KAPPA, "override.kappa", ov_kappa, PG_UNSET, NAN, NAN, "1",
@@ -150,13 +188,18 @@ static int eb_check(const void *params, const unsigned char *given, int *bad, ch
         snprintf(msg, n, "unknown setting for form = \"single_mode\" (allowed here: gamma, H, beta, V)");
         return 1;
     }
+    if (p->cubic == CUBIC_INEXTENSIBLE && (given[S_OV_KAPPA] || given[S_OV_BETA])) {
+        *bad = given[S_OV_KAPPA] ? S_OV_KAPPA : S_OV_BETA;
+        snprintf(msg, n, "the stretching coefficient does not apply to cubic = \"inextensible\"");
+        return 1;
+    }
     return 0;
 }
 
-/* The value of an override, or the computed one when it is not given. */
-static double or_computed(double override, double computed)
+/* The value of a setting, or the preset's / the computed one when it is not given. */
+static double or_default(double given, double fallback)
 {
-    return isnan(override) ? computed : override;
+    return isnan(given) ? fallback : given;
 }
 
 /* Outrigger damping matrix h_nk = 2 C_d r^2 sum_i X_n'(xi_i) X_k'(xi_i) / (L lam_ref^2 sqrt(m E I)),
@@ -174,97 +217,32 @@ static void outrigger_damping(const eb_params *b, const double *lam, int M, doub
         }
 }
 
-static int eb_setup(const void *params, pg_model *m, pg_error *err)
+/* The beam data actually used: given values, else the preset's. */
+static eb_params resolved(const eb_params *p)
 {
-    const eb_params *b = params;
-    const int coupled = b->form == FORM_COUPLED;
-    const int M = coupled ? b->modes : 1;
-    const int first = coupled ? 1 : b->mode;
+    eb_params b = *p;
+    const beam_preset *pr = &presets[p->preset];
+    b.L = or_default(p->L, pr->L);
+    b.m = or_default(p->m, pr->m);
+    b.E = or_default(p->E, pr->E);
+    b.I = or_default(p->I, pr->I);
+    b.S = or_default(p->S, pr->S);
+    b.gamma = or_default(p->gamma, pr->gamma);
+    return b;
+}
 
-    eb_coefficients *co = pg_calloc(1, sizeof *co, err);
-    if (!co)
-        return err->code;
-    m->impl = co;
-    if (pg_model_alloc(m, 2 * M, coupled ? M + 2 : 3, 0, err))
-        return err->code;
-    m->input = PG_CHANNEL_GROUND_ACCEL;
-    m->n_input = 1;
-    double lam[MMAX], mass[MMAX], part[MMAX], A[MMAX * MMAX], B[MMAX * MMAX], h[MMAX * MMAX];
-    double omega[MMAX], tip[MMAX];
-    for (int n = 0; n < M; ++n) {
-        if (pg_cantilever_lambda(first + n, &lam[n], err))
-            return err->code;
-        omega[n] = lam[n] * lam[n] * sqrt(b->E * b->I / (b->m * pow(b->L, 4)));
-        tip[n] = b->L * pg_cantilever_shape(lam[n], 0, 1.0);
-    }
-    if (pg_cantilever_integrals(M, lam, mass, part, A, B, err))
-        return err->code;
-    outrigger_damping(b, lam, M, lam[0], h);
-    /* kappa = S L^2 / (2 I lambda_ref^4): the stretching force ES/(2L^3) (q^T A q)(B q)
-     * divided by m L^2 omega_ref^2, with q = L theta */
-    const double kappa = b->S * b->L * b->L / (2.0 * b->I * pow(lam[0], 4));
-
-    m->scratch_rows = 1; /* coupled drift: the quadratic form per lane */
-    m->time_scale = omega[0];
-    m->accel_unit = b->L * omega[0] * omega[0];
-    for (int i = 0; i < b->n_initial && i < m->n_state; ++i)
-        m->initial[i] = b->initial[i];
-
-    const double gamma = or_computed(b->ov_gamma, b->gamma);
+static void set_observables(pg_model *m, int coupled, int M)
+{
+    const unsigned energy_red = PG_REDUCE_BIT(PG_REDUCE_PEAK) | PG_REDUCE_BIT(PG_REDUCE_FINAL) |
+                                PG_REDUCE_BIT(PG_REDUCE_TIME_MEAN);
     if (!coupled) {
-        double H = or_computed(b->ov_H, h[0] / mass[0]);
-        double beta = or_computed(b->ov_beta, kappa * A[0] * B[0] / mass[0]);
-        double V = or_computed(b->ov_V, part[0] / mass[0]);
-        co->coupled = 0;
-        co->M = 1;
-        co->damping = gamma + H;
-        co->beta = beta;
-        co->V = V;
-        co->tip = tip[0];
-        /* fastest rate of theta'' + c theta' + theta: 1 if underdamped, else the larger
-         * root (c + sqrt(c^2 - 4))/2 ~ c, so strong dampers tighten the step guard */
-        const double c = gamma + H;
-        m->max_rate = c > 2.0 ? 0.5 * (c + sqrt(c * c - 4.0)) : 1.0;
-        if (pg_model_add_scalar(m, "lambda", lam[0], err) || pg_model_add_scalar(m, "omega", omega[0], err) ||
-            pg_model_add_scalar(m, "gamma", gamma, err) || pg_model_add_scalar(m, "H", H, err) ||
-            pg_model_add_scalar(m, "beta", beta, err) || pg_model_add_scalar(m, "V", V, err) ||
-            pg_model_add_scalar(m, "tip_factor", tip[0], err))
-            return err->code;
         pg_model_set_obs(m, 0, "theta", "1", "modal amplitude q_n/L", PG_REDUCE_DEFAULT);
         pg_model_set_obs(m, 1, "theta_dot", "1/tau", "d theta / d tau, tau = omega_n t", PG_REDUCE_DEFAULT);
         pg_model_set_obs(m, 2, "tip", "m", "tip displacement L X_n(1) theta", PG_REDUCE_DEFAULT);
-        return PG_OK;
+        pg_model_set_obs(m, 3, "energy", "m L^3 omega_n^2 M_n",
+                         "mechanical energy of the mode (docs/models.md 3.5)", energy_red);
+        return;
     }
-
-    const double kap = or_computed(b->ov_kappa, kappa);
-    co->coupled = 1;
-    co->M = M;
-    co->gamma = gamma;
-    for (int n = 0; n < M; ++n) {
-        co->rate[n] = (lam[n] / lam[0]) * (lam[n] / lam[0]);
-        co->Vn[n] = part[n] / mass[n];
-        co->tipn[n] = tip[n];
-        for (int k = 0; k < M; ++k) {
-            co->hM[n][k] = h[n * M + k] / mass[n];
-            co->A[n][k] = A[n * M + k];
-            co->kB[n][k] = kap * B[n * M + k] / mass[n];
-        }
-    }
-    /* the fastest natural rate, or a Gershgorin bound of the damping rows if larger */
-    m->max_rate = co->rate[M - 1];
-    for (int n = 0; n < M; ++n) {
-        double row = gamma * co->rate[n];
-        for (int k = 0; k < M; ++k)
-            row += fabs(co->hM[n][k]);
-        if (row > m->max_rate)
-            m->max_rate = row;
-    }
-    if (pg_model_add_vector(m, "lambda", lam, M, err) || pg_model_add_vector(m, "omega", omega, M, err) ||
-        pg_model_add_vector(m, "mass", mass, M, err) || pg_model_add_vector(m, "participation", part, M, err) ||
-        pg_model_add_matrix(m, "damping", h, M, M, err) || pg_model_add_matrix(m, "A", A, M, M, err) ||
-        pg_model_add_matrix(m, "B", B, M, M, err) || pg_model_add_scalar(m, "gamma", gamma, err) ||
-        pg_model_add_scalar(m, "kappa", kap, err) || pg_model_add_vector(m, "tip_factor", tip, M, err))
-        return err->code;
     for (int n = 0; n < M; ++n) {
         char name[16], desc[64];
         snprintf(name, sizeof name, "q%d", n + 1);
@@ -273,6 +251,175 @@ static int eb_setup(const void *params, pg_model *m, pg_error *err)
     }
     pg_model_set_obs(m, M, "tip", "m", "tip displacement L sum_n X_n(1) theta_n", PG_REDUCE_DEFAULT);
     pg_model_set_obs(m, M + 1, "tip_dot", "m/tau", "tip velocity per unit tau = omega_1 t", PG_REDUCE_DEFAULT);
+    pg_model_set_obs(m, M + 2, "energy", "m L^3 omega_1^2",
+                     "mechanical energy (strong_form: its quadratic part only; docs/models.md 3.5)", energy_red);
+}
+
+/* The symmetrised curvature tensor Gamma = (2/lam_ref^4) sym(C), so V4 = Gamma theta^4 / 4. */
+static void symmetrise_curvature(int M, const double *C, double lam_ref, double *Gamma)
+{
+    const double scale = 2.0 / pow(lam_ref, 4);
+    for (int i = 0; i < M; ++i)
+        for (int j = 0; j < M; ++j)
+            for (int k = 0; k < M; ++k)
+                for (int l = 0; l < M; ++l) {
+                    const int idx[4] = {i, j, k, l};
+                    double s = 0.0;
+                    /* all 24 orderings of (i, j, k, l) */
+                    for (int a = 0; a < 4; ++a)
+                        for (int b = 0; b < 4; ++b)
+                            for (int c = 0; c < 4; ++c) {
+                                const int d = 6 - a - b - c;
+                                if (a == b || a == c || b == c || d < 0 || d > 3 || d == a || d == b || d == c)
+                                    continue;
+                                s += C[((idx[a] * M + idx[b]) * M + idx[c]) * M + idx[d]];
+                            }
+                    Gamma[((i * M + j) * M + k) * M + l] = scale * s / 24.0;
+                }
+}
+
+static int eb_setup(const void *params, pg_model *m, pg_error *err)
+{
+    const eb_params b = resolved(params);
+    const int coupled = b.form == FORM_COUPLED;
+    const int M = coupled ? b.modes : 1;
+    const int first = coupled ? 1 : b.mode;
+
+    eb_coefficients *co = pg_calloc(1, sizeof *co, err);
+    if (!co)
+        return err->code;
+    m->impl = co;
+    if (pg_model_alloc(m, 2 * M, coupled ? M + 3 : 4, 0, err) || pg_model_alloc_modal(m, M, err))
+        return err->code;
+    m->input = PG_CHANNEL_GROUND_ACCEL;
+    m->n_input = 1;
+    co->cubic = b.cubic;
+    double lam[MMAX], mass[MMAX], part[MMAX], A[MMAX * MMAX], B[MMAX * MMAX], h[MMAX * MMAX];
+    double omega[MMAX], tip[MMAX];
+    for (int n = 0; n < M; ++n) {
+        if (pg_cantilever_lambda(first + n, &lam[n], err))
+            return err->code;
+        omega[n] = lam[n] * lam[n] * sqrt(b.E * b.I / (b.m * pow(b.L, 4)));
+        tip[n] = b.L * pg_cantilever_shape(lam[n], 0, 1.0);
+    }
+    if (pg_cantilever_integrals(M, lam, mass, part, A, B, err))
+        return err->code;
+    outrigger_damping(&b, lam, M, lam[0], h);
+    /* kappa = S L^2 / (2 I lambda_ref^4): the stretching force ES/(2L^3) (q^T A q)(. q)
+     * divided by m L^2 omega_ref^2, with q = L theta */
+    const double kappa = b.S * b.L * b.L / (2.0 * b.I * pow(lam[0], 4));
+    double *C4 = NULL, *N4 = NULL;
+    const size_t M4 = (size_t)M * M * M * M;
+    if (b.cubic == CUBIC_INEXTENSIBLE) {
+        C4 = pg_calloc(M4, sizeof(double), err);
+        N4 = C4 ? pg_calloc(M4, sizeof(double), err) : NULL;
+        if (!N4 || pg_cantilever_inextensible_tensors(M, lam, C4, N4, err)) {
+            free(C4);
+            free(N4);
+            return err->code ? err->code : PG_ERUNTIME;
+        }
+    }
+
+    m->scratch_rows = 1; /* coupled drift: the quadratic form per lane */
+    m->time_scale = omega[0];
+    m->accel_unit = b.L * omega[0] * omega[0];
+    for (int i = 0; i < b.n_initial && i < m->n_state; ++i)
+        m->initial[i] = b.initial[i];
+    const double gamma = or_default(b.ov_gamma, b.gamma);
+    int rc = PG_OK;
+
+    if (!coupled) {
+        const double H = or_default(b.ov_H, h[0] / mass[0]);
+        double beta = 0.0, b_in = 0.0;
+        switch (b.cubic) {
+        case CUBIC_ENERGY: beta = -kappa * A[0] * A[0] / mass[0]; break;
+        case CUBIC_STRONG_FORM: beta = kappa * A[0] * B[0] / mass[0]; break;
+        case CUBIC_INEXTENSIBLE:
+            beta = -2.0 * C4[0] / (pow(lam[0], 4) * mass[0]);
+            b_in = N4[0] / mass[0];
+            break;
+        default: break;
+        }
+        beta = or_default(b.ov_beta, beta);
+        const double V = or_default(b.ov_V, part[0] / mass[0]);
+        co->coupled = 0;
+        co->M = 1;
+        co->damping = gamma + H;
+        co->beta = beta;
+        co->b_inertia = b_in;
+        co->V = V;
+        co->tip = tip[0];
+        /* fastest rate of theta'' + c theta' + theta: 1 if underdamped, else the larger
+         * root (c + sqrt(c^2 - 4))/2 ~ c, so strong dampers tighten the step guard */
+        const double c = gamma + H;
+        m->max_rate = c > 2.0 ? 0.5 * (c + sqrt(c * c - 4.0)) : 1.0;
+        m->omega_max = 1.0;
+        m->ref_period = 2.0 * M_PI;
+        m->period_s[0] = 2.0 * M_PI / omega[0];
+        m->damping_ratio[0] = 0.5 * c;
+        if (pg_model_add_scalar(m, "lambda", lam[0], err) || pg_model_add_scalar(m, "omega", omega[0], err) ||
+            pg_model_add_scalar(m, "gamma", gamma, err) || pg_model_add_scalar(m, "H", H, err) ||
+            pg_model_add_scalar(m, "beta", beta, err) || pg_model_add_scalar(m, "inertia_beta", b_in, err) ||
+            pg_model_add_scalar(m, "V", V, err) || pg_model_add_scalar(m, "tip_factor", tip[0], err) ||
+            pg_model_add_scalar(m, "A", A[0], err) || pg_model_add_scalar(m, "mass", mass[0], err))
+            rc = err->code;
+        set_observables(m, 0, 1);
+        free(C4);
+        free(N4);
+        return rc;
+    }
+
+    const double kap = or_default(b.ov_kappa, kappa);
+    co->coupled = 1;
+    co->M = M;
+    co->gamma = gamma;
+    co->kappa = kap;
+    for (int n = 0; n < M; ++n) {
+        co->rate[n] = (lam[n] / lam[0]) * (lam[n] / lam[0]);
+        co->mass[n] = mass[n];
+        co->P[n] = part[n];
+        co->tipn[n] = tip[n];
+        for (int k = 0; k < M; ++k) {
+            co->h[n][k] = h[n * M + k];
+            co->A[n][k] = A[n * M + k];
+            co->B[n][k] = B[n * M + k];
+            co->hM[n][k] = h[n * M + k] / mass[n];
+            co->kK[n][k] = b.cubic == CUBIC_STRONG_FORM ? kap * B[n * M + k] / mass[n]
+                           : b.cubic == CUBIC_ENERGY    ? -kap * A[n * M + k] / mass[n]
+                                                        : 0.0;
+        }
+    }
+    if (b.cubic == CUBIC_INEXTENSIBLE) {
+        co->N = N4;
+        co->Gamma = pg_calloc(M4, sizeof(double), err);
+        if (!co->Gamma) {
+            free(C4);
+            return err->code;
+        }
+        symmetrise_curvature(M, C4, lam[0], co->Gamma);
+    }
+    free(C4);
+    /* the fastest natural rate, or a Gershgorin bound of the damping rows if larger */
+    m->max_rate = co->rate[M - 1];
+    m->omega_max = co->rate[M - 1];
+    m->ref_period = 2.0 * M_PI / co->rate[M - 1];
+    for (int n = 0; n < M; ++n) {
+        double row = gamma * co->rate[n];
+        for (int k = 0; k < M; ++k)
+            row += fabs(co->hM[n][k]);
+        if (row > m->max_rate)
+            m->max_rate = row;
+        m->period_s[n] = 2.0 * M_PI / omega[n];
+        /* modal damping ratio from the diagonal: (gamma r_n + h_nn/M_n) / (2 r_n) */
+        m->damping_ratio[n] = (gamma * co->rate[n] + co->hM[n][n]) / (2.0 * co->rate[n]);
+    }
+    if (pg_model_add_vector(m, "lambda", lam, M, err) || pg_model_add_vector(m, "omega", omega, M, err) ||
+        pg_model_add_vector(m, "mass", mass, M, err) || pg_model_add_vector(m, "participation", part, M, err) ||
+        pg_model_add_matrix(m, "damping", h, M, M, err) || pg_model_add_matrix(m, "A", A, M, M, err) ||
+        pg_model_add_matrix(m, "B", B, M, M, err) || pg_model_add_scalar(m, "gamma", gamma, err) ||
+        pg_model_add_scalar(m, "kappa", kap, err) || pg_model_add_vector(m, "tip_factor", tip, M, err))
+        return err->code;
+    set_observables(m, 1, M);
     return PG_OK;
 }
 
@@ -283,6 +430,16 @@ static void single_drift(const pg_model *m, const double *x, const double *acc, 
     const double c = co->damping, beta = co->beta, V = co->V;
     const double *restrict th = x, *restrict om = x + stride;
     double *restrict dth = dx, *restrict dom = dx + stride;
+    if (co->b_inertia != 0.0) {
+        /* (1 + b theta^2) theta'' = -c theta' - theta + beta theta^3 - b theta theta'^2 - V a */
+        const double bi = co->b_inertia;
+        for (int l = 0; l < lanes; ++l) {
+            const double q = th[l], v = om[l];
+            dth[l] = v;
+            dom[l] = (-c * v - q + beta * q * q * q - bi * q * v * v - V * acc[l]) / (1.0 + bi * q * q);
+        }
+        return;
+    }
     for (int l = 0; l < lanes; ++l) {
         const double q = th[l];
         dth[l] = om[l];
@@ -290,17 +447,19 @@ static void single_drift(const pg_model *m, const double *x, const double *acc, 
     }
 }
 
-/* O(M^2) per lane: the cubic term factorises as (theta^T A theta)(B theta). */
+/* The linear part and the stretching forms, O(M^2) per lane: the cubic term factorises as
+ * (theta^T A theta)(K theta)_n with K = -B (strong form) or A (energy form). */
 static void coupled_drift(const pg_model *m, const double *x, const double *acc, double *dx,
                           double *scratch, int lanes, int stride)
 {
     const eb_coefficients *co = coefficients_of(m);
     const int M = co->M;
     const double gamma = co->gamma;
+    const int stretching = co->cubic == CUBIC_ENERGY || co->cubic == CUBIC_STRONG_FORM;
     double *restrict quad = scratch;
     for (int l = 0; l < lanes; ++l)
         quad[l] = 0.0;
-    for (int n = 0; n < M; ++n)
+    for (int n = 0; stretching && n < M; ++n)
         for (int k = 0; k < M; ++k) {
             const double a = co->A[n][k];
             const double *restrict tn = x + (size_t)n * stride, *restrict tk = x + (size_t)k * stride;
@@ -308,7 +467,7 @@ static void coupled_drift(const pg_model *m, const double *x, const double *acc,
                 quad[l] += a * tn[l] * tk[l];
         }
     for (int n = 0; n < M; ++n) {
-        const double rn = co->rate[n], Vn = co->Vn[n];
+        const double rn = co->rate[n], Vn = co->P[n] / co->mass[n];
         const double *restrict tn = x + (size_t)n * stride, *restrict vn = x + (size_t)(M + n) * stride;
         double *restrict dtn = dx + (size_t)n * stride, *restrict dvn = dx + (size_t)(M + n) * stride;
         for (int l = 0; l < lanes; ++l) {
@@ -316,10 +475,93 @@ static void coupled_drift(const pg_model *m, const double *x, const double *acc,
             dvn[l] = -gamma * rn * vn[l] - rn * rn * tn[l] - Vn * acc[l];
         }
         for (int k = 0; k < M; ++k) {
-            const double hk = co->hM[n][k], bk = co->kB[n][k];
+            const double hk = co->hM[n][k], kk = co->kK[n][k];
             const double *restrict tk = x + (size_t)k * stride, *restrict vk = x + (size_t)(M + k) * stride;
             for (int l = 0; l < lanes; ++l)
-                dvn[l] += -hk * vk[l] + bk * quad[l] * tk[l];
+                dvn[l] += -hk * vk[l] + kk * quad[l] * tk[l];
+        }
+    }
+}
+
+/* Solve the SPD system a x = y in place (n <= MMAX) by Cholesky; a is overwritten. */
+static void cholesky_solve(int n, double a[MMAX][MMAX], double *y)
+{
+    for (int j = 0; j < n; ++j) {
+        double d = a[j][j];
+        for (int k = 0; k < j; ++k)
+            d -= a[j][k] * a[j][k];
+        a[j][j] = sqrt(d);
+        for (int i = j + 1; i < n; ++i) {
+            double s = a[i][j];
+            for (int k = 0; k < j; ++k)
+                s -= a[i][k] * a[j][k];
+            a[i][j] = s / a[j][j];
+        }
+    }
+    for (int i = 0; i < n; ++i) {
+        double s = y[i];
+        for (int k = 0; k < i; ++k)
+            s -= a[i][k] * y[k];
+        y[i] = s / a[i][i];
+    }
+    for (int i = n - 1; i >= 0; --i) {
+        double s = y[i];
+        for (int k = i + 1; k < n; ++k)
+            s -= a[k][i] * y[k];
+        y[i] = s / a[i][i];
+    }
+}
+
+/* The mass matrix diag(M) + A(theta), A_nl = sum_ki N[n,k,l,i] theta_k theta_i, and the
+ * right-hand side of the inextensible coupled form for one lane. */
+static void inextensible_system(const eb_coefficients *co, const double *th, const double *v, double a,
+                                double mat[MMAX][MMAX], double *rhs)
+{
+    const int M = co->M;
+    const double *N = co->N, *G = co->Gamma;
+    for (int n = 0; n < M; ++n) {
+        double r = -co->rate[n] * co->rate[n] * co->mass[n] * th[n] - co->gamma * co->rate[n] * co->mass[n] * v[n] -
+                   co->P[n] * a;
+        for (int k = 0; k < M; ++k)
+            r -= co->h[n][k] * v[k];
+        for (int l = 0; l < M; ++l)
+            mat[n][l] = n == l ? co->mass[n] : 0.0;
+        for (int k = 0; k < M; ++k)
+            for (int i = 0; i < M; ++i) {
+                const double tki = th[k] * th[i];
+                const double *Nnk = N + ((size_t)(n * M + k) * M) * M; /* N[n][k][.][.] */
+                double vel = 0.0;
+                for (int j = 0; j < M; ++j)
+                    vel += Nnk[i * M + j] * v[j];
+                r -= th[k] * v[i] * vel;                 /* sum_ij N[n,k,i,j] th_k v_i v_j */
+                for (int l = 0; l < M; ++l)
+                    mat[n][l] += Nnk[l * M + i] * tki;   /* N[n,k,l,i] th_k th_i */
+                double cub = 0.0;
+                const double *Gnk = G + ((size_t)(n * M + k) * M) * M;
+                for (int l = 0; l < M; ++l)
+                    cub += Gnk[i * M + l] * th[l];
+                r -= tki * cub;                          /* sum_jkl Gamma[n,j,k,l] th_j th_k th_l */
+            }
+        rhs[n] = r;
+    }
+}
+
+static void inextensible_drift(const pg_model *m, const double *x, const double *acc, double *dx,
+                               int lanes, int stride)
+{
+    const eb_coefficients *co = coefficients_of(m);
+    const int M = co->M;
+    for (int l = 0; l < lanes; ++l) {
+        double th[MMAX], v[MMAX], mat[MMAX][MMAX], rhs[MMAX];
+        for (int n = 0; n < M; ++n) {
+            th[n] = x[(size_t)n * stride + l];
+            v[n] = x[(size_t)(M + n) * stride + l];
+        }
+        inextensible_system(co, th, v, acc[l], mat, rhs);
+        cholesky_solve(M, mat, rhs);
+        for (int n = 0; n < M; ++n) {
+            dx[(size_t)n * stride + l] = v[n];
+            dx[(size_t)(M + n) * stride + l] = rhs[n];
         }
     }
 }
@@ -329,10 +571,38 @@ static void eb_drift(const pg_model *m, double t, const double *x, const double 
 {
     (void)t;
     (void)aux;
-    if (!coefficients_of(m)->coupled)
+    const eb_coefficients *co = coefficients_of(m);
+    if (!co->coupled)
         single_drift(m, x, acc, dx, lanes, stride);
+    else if (co->cubic == CUBIC_INEXTENSIBLE)
+        inextensible_drift(m, x, acc, dx, lanes, stride);
     else
         coupled_drift(m, x, acc, dx, scratch, lanes, stride);
+}
+
+/* The mechanical energy of one coupled lane (docs/models.md 3.5). */
+static double coupled_energy(const eb_coefficients *co, const double *th, const double *v)
+{
+    const int M = co->M;
+    double e = 0.0, quad = 0.0;
+    for (int n = 0; n < M; ++n)
+        e += 0.5 * co->mass[n] * (v[n] * v[n] + co->rate[n] * co->rate[n] * th[n] * th[n]);
+    if (co->cubic == CUBIC_ENERGY) {
+        for (int n = 0; n < M; ++n)
+            for (int k = 0; k < M; ++k)
+                quad += co->A[n][k] * th[n] * th[k];
+        e += 0.25 * co->kappa * quad * quad;
+    } else if (co->cubic == CUBIC_INEXTENSIBLE) {
+        const double *N = co->N, *G = co->Gamma;
+        for (int i = 0; i < M; ++i)
+            for (int j = 0; j < M; ++j)
+                for (int k = 0; k < M; ++k)
+                    for (int l = 0; l < M; ++l) {
+                        const size_t at = ((size_t)(i * M + j) * M + k) * M + l;
+                        e += 0.5 * N[at] * th[i] * v[j] * th[k] * v[l] + 0.25 * G[at] * th[i] * th[j] * th[k] * th[l];
+                    }
+    }
+    return e;
 }
 
 static void eb_observe(const pg_model *m, const double *x, const double *aux, double *obs, int lanes,
@@ -341,11 +611,13 @@ static void eb_observe(const pg_model *m, const double *x, const double *aux, do
     (void)aux;
     const eb_coefficients *co = coefficients_of(m);
     if (!co->coupled) {
-        const double tipf = co->tip;
+        const double tipf = co->tip, beta = co->beta, bi = co->b_inertia;
         for (int l = 0; l < lanes; ++l) {
-            obs[l] = x[l];
-            obs[stride + l] = x[stride + l];
-            obs[2 * stride + l] = tipf * x[l];
+            const double q = x[l], v = x[stride + l];
+            obs[l] = q;
+            obs[stride + l] = v;
+            obs[2 * stride + l] = tipf * q;
+            obs[3 * stride + l] = 0.5 * (1.0 + bi * q * q) * v * v + 0.5 * q * q - 0.25 * beta * q * q * q * q;
         }
         return;
     }
@@ -363,10 +635,24 @@ static void eb_observe(const pg_model *m, const double *x, const double *aux, do
             tipd[l] += f * vn[l];
         }
     }
+    double *energy = obs + (size_t)(M + 2) * stride;
+    for (int l = 0; l < lanes; ++l) {
+        double th[MMAX], v[MMAX];
+        for (int n = 0; n < M; ++n) {
+            th[n] = x[(size_t)n * stride + l];
+            v[n] = x[(size_t)(M + n) * stride + l];
+        }
+        energy[l] = coupled_energy(co, th, v);
+    }
 }
 
 static void eb_release(pg_model *m)
 {
+    eb_coefficients *co = m->impl;
+    if (co) {
+        free(co->N);
+        free(co->Gamma);
+    }
     free(m->impl);
     m->impl = NULL;
 }

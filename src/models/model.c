@@ -106,6 +106,14 @@ int pg_model_add_matrix(pg_model *m, const char *name, const double *v, int n0, 
     return PG_OK;
 }
 
+int pg_model_alloc_modal(pg_model *m, int n, pg_error *err)
+{
+    m->n_modal = n;
+    m->period_s = pg_calloc((size_t)(n > 0 ? n : 1), sizeof(double), err);
+    m->damping_ratio = m->period_s ? pg_calloc((size_t)(n > 0 ? n : 1), sizeof(double), err) : NULL;
+    return m->damping_ratio ? PG_OK : PG_ERUNTIME;
+}
+
 void pg_model_free(pg_model *m)
 {
     if (m->type && m->type->release)
@@ -116,5 +124,7 @@ void pg_model_free(pg_model *m)
     free(m->initial);
     free(m->obs);
     free(m->aux_initial);
+    free(m->period_s);
+    free(m->damping_ratio);
     memset(m, 0, sizeof *m);
 }

@@ -75,7 +75,12 @@ struct pg_model {
      * its acceleration divided by accel_unit (L omega^2 for the beam). */
     double time_scale;
     double accel_unit;
-    double max_rate;             /* fastest natural rate in tau units, for step guards */
+    double max_rate;             /* fastest rate in tau units (incl. damping), for the stability guard */
+    double omega_max;            /* fastest natural angular frequency in tau units, for accuracy */
+    double ref_period;           /* the period (tau units) job.steps_per_period resolves */
+    int n_modal;                 /* natural modes described below, for `pagoda check` */
+    double *period_s;            /* [n_modal] natural periods in seconds (NaN if not physical) */
+    double *damping_ratio;       /* [n_modal] modal damping ratios */
     int scratch_rows;            /* per-lane work space drift needs, in rows of stride */
     int n_coef, cap_coef;
     pg_coefficient *coef;
@@ -95,6 +100,8 @@ int pg_model_add_scalar(pg_model *m, const char *name, double v, pg_error *err);
 int pg_model_add_vector(pg_model *m, const char *name, const double *v, int n, pg_error *err);
 int pg_model_add_matrix(pg_model *m, const char *name, const double *v, int n0, int n1,
                         pg_error *err);
+/* For setup functions: room for n modes' periods and damping ratios. */
+int pg_model_alloc_modal(pg_model *m, int n, pg_error *err);
 /* Release everything: the type's own data, then the common arrays. */
 void pg_model_free(pg_model *m);
 

@@ -173,7 +173,7 @@ static int integrate(const pg_plan *plan, int p, int b, pg_block_work *w, pg_blo
     memset(w->sum_t, 0, s * n_obs * sizeof(double));
     int lost = record(w, out, 0, lanes, job->divergence_bound);
 
-    for (long step = 0; step < job->n_steps; ++step) {
+    for (long step = 0; step < pp->n_steps; ++step) {
         if (step % STOP_POLL_STEPS == 0 && w->stop && *w->stop)
             return -1;
         if (n_z > 0)
@@ -182,24 +182,24 @@ static int integrate(const pg_plan *plan, int p, int b, pg_block_work *w, pg_blo
         if (m->type->update)
             m->type->update(m, (double)(step + 1) * pp->h, w->x, w->aux, lanes, w->stride);
         m->type->observe(m, w->x, w->aux, w->obs, lanes, w->stride);
-        track(w, m, lanes, (double)(step + 1) * job->dt);
-        if ((step + 1) % job->output_every == 0) {
-            int i = (int)((step + 1) / job->output_every);
+        track(w, m, lanes, (double)(step + 1) * pp->dt_job);
+        if ((step + 1) % pp->output_every == 0) {
+            int i = (int)((step + 1) / pp->output_every);
             lost += record(w, out, i, lanes, job->divergence_bound);
         }
     }
     /* steps after the last output time still count for the peaks and time-RMS */
-    if (job->n_steps % job->output_every != 0)
+    if (pp->n_steps % pp->output_every != 0)
         lost += mark_diverged(w, n_obs, lanes, job->divergence_bound);
     return lost;
 }
 
 /* The per-lane value of field f after the run. */
-static double lane_value(const pg_plan *plan, const pg_block_work *w, int f, int l)
+static double lane_value(const pg_plan *plan, const pg_plan_point *pp, const pg_block_work *w, int f, int l)
 {
     const pg_stats_layout *lay = &plan->layout;
     const size_t i = (size_t)lay->field_obs[f] * w->stride + l;
-    const double n_steps = (double)(plan->job->n_steps > 0 ? plan->job->n_steps : 1);
+    const double n_steps = (double)(pp->n_steps > 0 ? pp->n_steps : 1);
     switch ((pg_reducer)lay->field_red[f]) {
     case PG_REDUCE_PEAK: return w->peak[i];
     case PG_REDUCE_T_PEAK: return w->t_peak[i];
@@ -208,7 +208,7 @@ static double lane_value(const pg_plan *plan, const pg_block_work *w, int f, int
     case PG_REDUCE_FINAL: return w->obs[i];
     case PG_REDUCE_INTEGRAL:
         /* trapezoid: dt (y_0/2 + y_1 + ... + y_{n-1} + y_n/2) */
-        return plan->job->dt * (w->sum_t[i] - 0.5 * w->obs[i] + 0.5 * w->first[i]);
+        return pp->dt_job * (w->sum_t[i] - 0.5 * w->obs[i] + 0.5 * w->first[i]);
     case PG_REDUCE_COUNT: break;
     }
     return NAN;
@@ -249,6 +249,6 @@ int pg_block_run(const pg_plan *plan, int p, int b, pg_block_work *w, pg_block_s
     pg_block_stats_set_valid(out, n_valid);
     for (int f = 0; f < plan->layout.n_fields; ++f)
         for (int l = 0; l < lanes; ++l)
-            out->lane[(size_t)f * lanes + l] = w->valid[l] ? lane_value(plan, w, f, l) : NAN;
+            out->lane[(size_t)f * lanes + l] = w->valid[l] ? lane_value(plan, &plan->pt[p], w, f, l) : NAN;
     return PG_OK;
 }

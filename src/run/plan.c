@@ -1,4 +1,5 @@
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -8,6 +9,9 @@
 /* Stability guard: a step longer than 1/rate of the fastest motion (structure or ground
  * filter) is refused rather than integrated into nonsense. */
 #define PG_MAX_STEP_RATE 1.0
+/* Accuracy guard: above h omega = 0.1 the stochastic schemes' stationary variance of an
+ * oscillator is biased by more than about a percent (docs/validation.md): warn. */
+#define PG_ACCURATE_STEP_RATE 0.1
 
 static int setup_point(const pg_job *job, int p, void *model_params, void *ex_params, void *env_params,
                        pg_plan_point *pp, pg_error *err)
@@ -32,6 +36,22 @@ static int setup_point(const pg_job *job, int p, void *model_params, void *ex_pa
                        "does not expose", job->file, job->excitation_type->schema.name,
                        job->model_type->schema.name);
     pp->h = job->units_si ? job->dt * pp->model.time_scale : job->dt;
+    pp->substeps = 1;
+    if (job->steps_per_period > 0 && pp->model.ref_period > 0.0) {
+        const double wanted = pp->model.ref_period / (double)job->steps_per_period;
+        const double k = ceil(pp->h / wanted * (1.0 - 1e-12));
+        if (k > 1e9)
+            return PG_FAIL(err, PG_EINPUT, "%s: job.steps_per_period = %ld needs %.3g steps per job.dt at "
+                           "design point %d", job->file, job->steps_per_period, k, p);
+        pp->substeps = k > 1.0 ? (int)k : 1;
+        pp->h /= pp->substeps;
+    }
+    pp->n_steps = job->n_steps * pp->substeps;
+    pp->output_every = (long)job->output_every * pp->substeps;
+    pp->dt_job = job->dt / pp->substeps;
+    if ((double)pp->n_steps >= 4294967295.0)
+        return PG_FAIL(err, PG_EINPUT, "%s: design point %d needs %ld steps (job.duration / job.dt x %d "
+                       "substeps); at most 2^32 - 1", job->file, p, pp->n_steps, pp->substeps);
     double rate = pp->model.max_rate;
     if (pp->ex.max_rate > rate)
         rate = pp->ex.max_rate;
@@ -58,6 +78,32 @@ static int same_shape(const pg_job *job, const pg_model *a, const pg_model *b, i
                        "than point 0 (a swept setting changes the model's form): run such points as "
                        "separate jobs", job->file, p);
     return PG_OK;
+}
+
+/* The point with the largest h omega (the model's fastest natural frequency or the
+ * excitation's), named in one warning line when it exceeds the accuracy threshold. */
+static void accuracy_warning(pg_plan *plan, const pg_job *job)
+{
+    double worst = 0.0;
+    int at = -1;
+    for (int p = 0; p < plan->n_points; ++p) {
+        const pg_plan_point *pp = &plan->pt[p];
+        const double w = pp->model.omega_max > pp->ex.max_rate ? pp->model.omega_max : pp->ex.max_rate;
+        if (w * pp->h > worst) {
+            worst = w * pp->h;
+            at = p;
+        }
+    }
+    if (at < 0 || worst <= PG_ACCURATE_STEP_RATE)
+        return;
+    char desc[300];
+    pg_job_describe_point(job, at, desc, sizeof desc);
+    const double spp = 2.0 * M_PI / PG_ACCURATE_STEP_RATE;
+    snprintf(plan->warning, sizeof plan->warning,
+             "%s: h omega = %.3g in the model's time at design point %d%s%s%s is above %g: the discrete "
+             "response is biased there; use job.dt <= %.3g or job.steps_per_period >= %.0f",
+             job->dt_where, worst, at, desc[0] ? " (" : "", desc, desc[0] ? ")" : "", PG_ACCURATE_STEP_RATE,
+             job->dt * PG_ACCURATE_STEP_RATE / worst, ceil(spp));
 }
 
 int pg_plan_build(pg_plan *plan, const pg_job *job, pg_error *err)
@@ -100,6 +146,7 @@ int pg_plan_build(pg_plan *plan, const pg_job *job, pg_error *err)
         pg_plan_free(plan);
         return rc;
     }
+    accuracy_warning(plan, job);
     const pg_model *m0 = &plan->pt[0].model;
     plan->n_obs = m0->n_obs;
     unsigned *masks = pg_calloc((size_t)(m0->n_obs > 0 ? m0->n_obs : 1), sizeof *masks, err);

@@ -12,6 +12,10 @@ typedef struct pg_plan_point {
     pg_model model;
     pg_excitation ex;   /* in the model's time and units */
     double h;           /* step in the model's time */
+    int substeps;       /* steps per job.dt (job.steps_per_period) */
+    long n_steps;       /* the point's steps: job n_steps x substeps */
+    long output_every;  /* the point's steps between output times */
+    double dt_job;      /* the step in the job's time unit */
 } pg_plan_point;
 
 typedef struct pg_plan {
@@ -26,6 +30,7 @@ typedef struct pg_plan {
     int max_state;      /* model + excitation states */
     int max_aux, max_input, max_feedback, max_noise, max_scratch_rows;
     int stride;         /* lanes rounded up for the random-number quantum */
+    char warning[1200]; /* the accuracy warning, empty when none */
 } pg_plan;
 
 int pg_plan_build(pg_plan *plan, const pg_job *job, pg_error *err);

@@ -554,16 +554,28 @@ def test_check_shipped_job(tmp_path, job):
 
 
 def test_check_shipped_position_sweep_size(tmp_path):
+    """The default job's design space and work, computed here independently: 9 positions x
+    5 modes, R = 500, 30 s on a 0.02 s output grid, each mode substepping dt so that its
+    period T_n = 2 pi / omega_n has >= 64 steps (timber preset, docs/models.md 3.6)."""
+    import math
     job = REPO / "jobs" / "eb_position_sweep.cfg"
     if not job.exists():
         pytest.skip("jobs/eb_position_sweep.cfg not shipped")
     proc = pagoda(["check", str(job)], cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
-    # 9 positions (0.1 .. 0.9) x 5 modes; R = 1000; 300/0.05 = 6000 steps
+    assert "warning" not in proc.stderr, proc.stderr
     assert "design points: 45" in proc.stdout, proc.stdout
-    assert "realizations per point: 1000" in proc.stdout, proc.stdout
-    assert "steps: 6000 " in proc.stdout, proc.stdout
-    assert "2.7e+08 realization-steps" in proc.stdout, proc.stdout
+    assert "realizations per point: 500" in proc.stdout, proc.stdout
+    assert "steps: 1500 " in proc.stdout, proc.stdout
+    lambdas = [1.8751040687119611, 4.6940911329741745, 7.8547574382376126, 10.995540734875467,
+               14.137168391046470]
+    L, m, E, I = 20.78, 760.0, 12.0e9, 0.667
+    steps = 0
+    for lam in lambdas:
+        period = 2 * math.pi / (lam ** 2 * math.sqrt(E * I / (m * L ** 4)))
+        steps += 1500 * math.ceil(0.02 / (period / 64))
+    work = 9 * 500 * steps
+    assert f"{work:.4g} realization-steps" in proc.stdout, (work, proc.stdout)
 
 
 def test_check_set_realizations(tmp_path):

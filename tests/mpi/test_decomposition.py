@@ -186,7 +186,12 @@ def test_reference_run_is_complete(runs, job):
         assert obs
         for o in obs:
             assert f[f"results/{o}/peak"].shape == (p, R)
-            assert f[f"results/{o}/time_rms"].shape == (p, R)
+            # every declared reducer has its per-realization values [P][R] beside its mean
+            reducers = [k[len("mean_"):] for k in f[f"results/{o}"] if k.startswith("mean_")
+                        and not k.endswith("_se")]
+            assert "peak" in reducers
+            for red in reducers:
+                assert f[f"results/{o}/{red}"].shape == (p, R), (o, red)
             assert f[f"samples/{o}"].shape[:2] == (p, K)
             assert f[f"results/{o}/rms"].shape == (p, f["time"].shape[0])
         n_valid = f["results/n_valid"][()]
@@ -375,6 +380,10 @@ def interrupt(tmp_path, sig):
     proc = subprocess.Popen([PAGODA, *args], cwd=tmp_path, env=env(1), stderr=subprocess.PIPE,
                             stdout=subprocess.DEVNULL, text=True)
     first = proc.stderr.readline()  # "pagoda: NAME: ... realization-steps on 1 rank(s)"
+    line = first
+    while line.startswith("pagoda: warning:"):  # the accuracy guard may speak first
+        line = proc.stderr.readline()
+        first += line
     assert "realization-steps" in first, first
     time.sleep(0.5)
     assert proc.poll() is None, "the run finished before it could be interrupted; make LONG longer"

@@ -89,7 +89,7 @@ def job_text(job):
 def base_job(name, *, seed=20240611, realizations=1, dt=0.05, duration=1.0,
              integrator="kasdin_srk4", output_every=1, beam=None, mode=1,
              positions=(0.9,), override=None, initial=None,
-             excitation=None, sweep=None, output=None, block=None):
+             excitation=None, sweep=None, output=None, block=None, cubic=None):
     b = dict(BEAM)
     if beam:
         b.update(beam)
@@ -103,6 +103,8 @@ def base_job(name, *, seed=20240611, realizations=1, dt=0.05, duration=1.0,
                  C_d=b["C_d"], r=b["r"])
     if initial is not None:
         model["initial"] = [float(x) for x in initial]
+    if cubic is not None:
+        model["cubic"] = cubic
     if override:
         model["override"] = {k: float(v) for k, v in override.items()}
     jobg = dict(name=name, model="eb_outrigger", seed=seed, realizations=realizations,
@@ -205,11 +207,15 @@ def coefficients(n, positions, beam=None):
     L, m, E, I, S, Cd, r = b["L"], b["m"], b["E"], b["I"], b["S"], b["C_d"], b["r"]
     sumdx2 = sum(md.dX(x) ** 2 for x in positions)
     H = 2.0 * Cd * r ** 2 * sumdx2 / (L * I_["M"] * lam ** 2 * math.sqrt(m * E * I))
-    beta = S * L ** 2 * I_["A"] * I_["B"] / (2.0 * I * lam ** 4 * I_["M"])
+    kappa = S * L ** 2 / (2.0 * I * lam ** 4)
+    # model.cubic = "energy" (the default): beta = -kappa A_nn^2 / M_n; "strong_form" (the
+    # thesis' projection): +kappa A_nn B_nn / M_n (docs/models.md 3.4)
+    beta = -kappa * I_["A"] ** 2 / I_["M"]
+    beta_strong = kappa * I_["A"] * I_["B"] / I_["M"]
     V = I_["P"] / I_["M"]
     omega = lam ** 2 * math.sqrt(E * I / (m * L ** 4))
-    return dict(lambda_=lam, omega=omega, gamma=b["gamma"], H=H, beta=beta, V=V,
-                tip_factor=L * md.X(1.0), **I_)
+    return dict(lambda_=lam, omega=omega, gamma=b["gamma"], H=H, beta=beta, beta_strong=beta_strong,
+                V=V, tip_factor=L * md.X(1.0), **I_)
 
 
 # --------------------------------------------------------------------------------------

@@ -6,7 +6,7 @@ clamped-free modes and of Eq. 3.9 as implemented:
              s_n = (sin l + sinh l)/(cos l + cosh l)
   M = int X^2, A = int X'^2, B = int X X'', P = int X      (quad on [0, 1])
   H = 2 C_d r^2 sum_i X'(xi_i)^2 / (L M lambda^2 sqrt(m E I))
-  beta = S L^2 A B / (2 I lambda^4 M),  V = P / M,  gamma = model.gamma
+  beta = -S L^2 A^2 / (2 I lambda^4 M) (model.cubic = "energy", the default: hardening),  V = P / M,  gamma = model.gamma
   omega_n = lambda^2 sqrt(E I / (m L^4)),  tip_factor = L X_n(1)
 """
 

@@ -2,7 +2,8 @@
 M = model.modes retained modes, tau = omega_1 t, theta_n = q_n / L:
 
     theta_n'' + gamma r_n theta_n' + sum_k h_nk theta_k' / M_n + r_n^2 theta_n
-        - (kappa / M_n) (theta^T A theta) (B theta)_n = -(P_n / M_n) e(tau) a(tau),
+        + (kappa / M_n) (theta^T A theta) (A theta)_n = -(P_n / M_n) e(tau) a(tau)
+    (model.cubic = "energy"; the thesis' strong form has -(B theta)_n instead of (A theta)_n),
     r_n = (lambda_n / lambda_1)^2,
     h_nk = 2 C_d r^2 sum_i X_n'(xi_i) X_k'(xi_i) / (L lambda_1^2 sqrt(m E I)),
     kappa = S L^2 / (2 I lambda_1^4),
@@ -75,9 +76,10 @@ def test_reference_coupled_coefficients_selfcheck():
         # h is scaled by lambda_1^2 in the coupled form, by lambda_n^2 in the single-mode H
         r = co["rate"][n - 1]
         assert math.isclose(co["damping"][n - 1, n - 1] / co["mass"][n - 1], r * c1["H"], rel_tol=1e-12)
-    # single-mode beta of mode 1 is kappa A_11 B_11 / M_1
+    # single-mode beta of mode 1: kappa A_11 B_11 / M_1 (strong form), -kappa A_11^2 / M_1 (energy)
     c1 = pp.coefficients(1, [0.9])
-    assert math.isclose(co["kappa"] * co["A"][0, 0] * co["B"][0, 0] / co["mass"][0], c1["beta"],
+    assert math.isclose(-co["kappa"] * co["A"][0, 0] ** 2 / co["mass"][0], c1["beta"], rel_tol=1e-12)
+    assert math.isclose(co["kappa"] * co["A"][0, 0] * co["B"][0, 0] / co["mass"][0], c1["beta_strong"],
                         rel_tol=1e-12)
 
 
@@ -346,9 +348,11 @@ def test_coupled_one_mode_equals_single_mode(run, nonlinear):
                envelope=dict(type="shinozuka_sato", beta1=0.02, beta2=0.1))
     common = dict(seed=777, realizations=R, dt=dt, duration=duration, output_every=every,
                   positions=positions, excitation=exc, output=dict(samples=4, per_realization=True))
-    cp = pp.coupled_job("one_mode_coupled", modes=1,
+    # the independent reference below is the thesis' strong-form projection (B, not -A)
+    cp = pp.coupled_job("one_mode_coupled", modes=1, cubic="strong_form",
                         override=None if nonlinear else dict(kappa=0.0), **common)
-    sm = pp.base_job("one_mode_single", mode=1, override=None if nonlinear else dict(beta=0.0),
+    sm = pp.base_job("one_mode_single", mode=1, cubic="strong_form",
+                     override=None if nonlinear else dict(beta=0.0),
                      **common)
     out_c = run(cp, "one_mode_coupled")
     out_s = run(sm, "one_mode_single")
@@ -372,7 +376,7 @@ def test_coupled_one_mode_equals_single_mode(run, nonlinear):
                         float(s["/coefficients/V"][0]), rel_tol=1e-13)
     if nonlinear:
         ref = pp.coefficients(1, positions)
-        assert math.isclose(beta_c, ref["beta"], rel_tol=1e-9)
+        assert math.isclose(beta_c, ref["beta_strong"], rel_tol=1e-9)
     tipf = abs(float(s["/coefficients/tip_factor"][0]))
     pairs = {  # coupled dataset, single-mode counterpart (rms at t > 0; rms[0] = 0 for both)
         "q1/rms": s["/results/theta/rms"][0, 1:],
@@ -397,7 +401,8 @@ def test_coupled_one_mode_equals_single_mode(run, nonlinear):
           f", samples {sd:.2e}, mean {md:.2e}; peak rms theta {np.max(s['/results/theta/rms']):.4e}")
     if nonlinear:
         # the nonlinearity matters at this level: the kappa = 0 run differs by far more
-        lin = pp.coupled_job("one_mode_coupled_lin", modes=1, override=dict(kappa=0.0), **common)
+        lin = pp.coupled_job("one_mode_coupled_lin", modes=1, cubic="strong_form",
+                             override=dict(kappa=0.0), **common)
         out_l = run(lin, "one_mode_coupled_lin")
         rl = _read(out_l, ["/results/q1/rms"])["/results/q1/rms"][0, 1:]
         eff = float(np.max(np.abs(rl - c["/results/q1/rms"][0, 1:]) / rl))
@@ -556,7 +561,8 @@ def test_coupled_damping_free_decay(run, case):
 
     def rhs(s, y):
         th, v = y[:M], y[M:]
-        acc = -C @ v - rt ** 2 * th + (kappa / Mn) * (th @ A @ th) * (B @ th)
+        # model.cubic = "energy" (the default): the gradient of kappa (theta^T A theta)^2 / 4
+        acc = -C @ v - rt ** 2 * th - (kappa / Mn) * (th @ A @ th) * (A @ th)
         return np.r_[v, acc]
 
     ref = integrate.solve_ivp(rhs, (0.0, t[-1]), np.r_[th0, v0], method="DOP853", t_eval=t,

@@ -16,7 +16,7 @@ def test_runaway_after_the_last_output_time_is_left_out(run):
     # 199 steps, output every 100: the last output time is at step 100 (t = 1.0); the
     # runaway happens after it, between steps 100 and 199
     for duration, label in ((1.99, "after"), (2.0, "at")):
-        job = base_job(f"escape-{label}", integrator="rk4", dt=0.01, duration=duration,
+        job = base_job(f"escape-{label}", cubic="strong_form", integrator="rk4", dt=0.01, duration=duration,
                        output_every=100, override={"gamma": 0.0, "H": 0.0}, initial=[0.06, 0.0],
                        output={"per_realization": True, "divergence_bound": 1.0e3})
         with h5py.File(run(job, name=f"escape_{label}"), "r") as f:
@@ -31,7 +31,7 @@ def test_runaway_after_the_last_output_time_is_left_out(run):
 def test_statistics_exclude_diverged_realizations(run):
     # random initial amplitudes are not available, so let the excitation push some
     # realizations of the softening mode over the barrier: strong noise, weak damping
-    job = base_job("escape-random", realizations=400, dt=0.05, duration=60.0, output_every=10,
+    job = base_job("escape-random", cubic="strong_form", realizations=400, dt=0.05, duration=60.0, output_every=10,
                    override={"gamma": 0.005, "H": 0.0},
                    excitation=dict(type="kanai_tajimi", units="dimensionless", S0=1.0e-6,
                                    omega_g=9.42, zeta_g=0.4),

@@ -1,0 +1,131 @@
+"""The cubic nonlinearity of eb_outrigger (model.cubic, docs/models.md 3.4-3.5).
+
+* energy (default): beta = -kappa A_nn^2 / M_n < 0 in every mode (hardening), from an
+  independent quadrature; the coupled form conserves E2 + kappa (theta^T A theta)^2 / 4.
+* inextensible: the single-mode coefficients and the coupled energy agree with an
+  independent closed-form (mpmath) computation (inextensible_reference.py) and with the
+  published first-mode values; the coupled form conserves its energy.
+* strong_form: the thesis' projection; its coupled cubic force is not the gradient of
+  a potential, so its "energy" drifts -- the check that would have caught it.
+
+Conservation runs: undamped, unforced, RK4, 1000 periods of mode 1, tolerance 1e-8
+relative (the drift measured is RK4's own, O(h^5): halving h divides it by ~32)."""
+import math
+
+import h5py
+import numpy as np
+import pytest
+
+import inextensible_reference as ref
+import pagoda_physics as pp
+
+PERIODS = 1000
+DT = 0.002
+
+
+def conservation_job(name, cubic, initial, modes=2, dt=DT):
+    duration = PERIODS * 2.0 * math.pi
+    n_steps = round(duration / dt)
+    return dict(
+        job=dict(name=name, model="eb_outrigger", seed=1, realizations=1, dt=dt, duration=duration,
+                 output_every=n_steps // 400, integrator="rk4"),
+        model=dict(form="coupled", modes=modes, cubic=cubic, preset="thesis_table_3_1", C_d=0.0,
+                   positions=[0.9], initial=[float(v) for v in initial], override=dict(gamma=0.0)),
+        excitation=dict(type="none", units="dimensionless"),
+        output=dict(samples=1))
+
+
+def energy_history(tmp_path, job, name):
+    out = pp.run_job(tmp_path, job, name)
+    with h5py.File(out, "r") as f:
+        return f["/samples/energy"][0, 0], {k: f["/coefficients/" + k][0] for k in ("A", "kappa", "mass")}
+
+
+def test_energy_form_beta_is_hardening_in_every_mode(tmp_path):
+    job = pp.base_job("beta_energy", dt=0.05, duration=0.5, sweep=dict(mode=[1, 2, 3, 4, 5]),
+                      excitation=dict(type="none", units="dimensionless"))
+    out = pp.run_job(tmp_path, job, "beta_energy")
+    with h5py.File(out, "r") as f:
+        beta = f["/coefficients/beta"][...]
+        modes = f["/design/model.mode"][...]
+    for p, n in enumerate(modes):
+        expected = pp.coefficients(int(n), [0.9])["beta"]
+        print(f"mode {n}: beta = {beta[p]:.10g} (independent {expected:.10g})")
+        assert beta[p] < 0.0, f"mode {n}: the energy form must harden"
+        assert beta[p] == pytest.approx(expected, rel=1e-9)
+
+
+@pytest.mark.parametrize("cubic, initial", [("energy", [0.02, 0.0005, 0.0, 0.0]),
+                                            ("inextensible", [0.05, 0.002, 0.0, 0.0])])
+def test_coupled_energy_is_conserved(tmp_path, cubic, initial):
+    e, co = energy_history(tmp_path, conservation_job(f"cons_{cubic}", cubic, initial), cubic)
+    th = np.array(initial[:2])
+    if cubic == "energy":
+        # E2 + kappa (theta^T A theta)^2 / 4 from an independent quadrature
+        ind = pp.coupled_coefficients(2, [0.9], dict(E=12.0e6))
+        quad = th @ ind["A"] @ th
+        e0 = 0.5 * np.sum(ind["mass"] * ind["rate"] ** 2 * th ** 2) + 0.25 * ind["kappa"] * quad ** 2
+        nonlinear = 0.25 * ind["kappa"] * quad ** 2 / e0
+    else:
+        T = ref.tensors(2)
+        e0 = ref.energy(th, np.zeros(2), T)
+        nonlinear = 1.0 - 0.5 * np.sum(T["Klin"] * th ** 2) / e0
+    drift = np.max(np.abs(e - e[0])) / e[0]
+    print(f"{cubic}: E0 = {e[0]:.12g} (independent {e0:.12g}), nonlinear share {nonlinear:.3f}, "
+          f"max relative drift over {PERIODS} periods {drift:.2e}")
+    assert e[0] == pytest.approx(e0, rel=1e-10)
+    assert nonlinear > 0.005, "the nonlinear terms must matter for the test to mean anything"
+    assert drift < 1e-8
+
+
+def test_strong_form_coupled_energy_is_not_conserved(tmp_path):
+    """The thesis' strong-form projection: B != -A, the cubic force has a curl, and no
+    energy is conserved (the review measured 33 % swings with 5 modes)."""
+    e, _ = energy_history(tmp_path, conservation_job("cons_strong", "strong_form",
+                                                     [0.03, 0.0005, 0.0, 0.0]), "strong")
+    drift = np.max(np.abs(e - e[0])) / e[0]
+    print(f"strong_form: max relative change of the quadratic energy {drift:.3f}")
+    assert drift > 1e-2
+
+
+@pytest.mark.parametrize("cubic", ["energy", "inextensible", "strong_form", "none"])
+def test_single_mode_energy_is_conserved(tmp_path, cubic):
+    """Single-mode forms are one-degree-of-freedom conservative oscillators in every
+    variant (even the strong form, with its softening barrier kept clear of)."""
+    theta0 = 0.02
+    job = pp.base_job(f"single_{cubic}", dt=0.005, duration=PERIODS * 2 * math.pi, integrator="rk4",
+                      initial=[theta0, 0.0], beam=dict(gamma=0.0, C_d=0.0),
+                      excitation=dict(type="none", units="dimensionless"), output=dict(samples=1))
+    job["model"]["cubic"] = cubic
+    job["job"]["output_every"] = 2000
+    out = pp.run_job(tmp_path, job, f"single_{cubic}")
+    with h5py.File(out, "r") as f:
+        e = f["/samples/energy"][0, 0]
+    drift = np.max(np.abs(e - e[0])) / e[0]
+    print(f"single {cubic}: E0 = {e[0]:.10g}, drift {drift:.2e}")
+    assert drift < 1e-8
+
+
+def test_inextensible_single_mode_coefficients(tmp_path):
+    job = pp.base_job("inext_single", dt=0.05, duration=0.5, sweep=dict(mode=[1, 2, 3, 4, 5]),
+                      excitation=dict(type="none", units="dimensionless"))
+    job["model"]["cubic"] = "inextensible"
+    out = pp.run_job(tmp_path, job, "inext_single")
+    with h5py.File(out, "r") as f:
+        beta = f["/coefficients/beta"][...]        # -alpha: the term -beta theta^3
+        inertia = f["/coefficients/inertia_beta"][...]
+        lam = f["/coefficients/lambda"][...]
+        mass = f["/coefficients/mass"][...]
+    for n in range(1, 6):
+        alpha, b = ref.single_mode(n)
+        a_eff = alpha - 2.0 * b / 3.0
+        print(f"mode {n}: alpha {-beta[n - 1]:.10g} ({alpha:.10g}), inertia {inertia[n - 1]:.10g} "
+              f"({b:.10g}), backbone alpha - 2/3 beta = {a_eff:+.4g} "
+              f"({'hardening' if a_eff > 0 else 'softening'})")
+        assert -beta[n - 1] == pytest.approx(alpha, rel=1e-9)
+        assert inertia[n - 1] == pytest.approx(b, rel=1e-9)
+        assert (a_eff > 0) == (n == 1), "mode 1 hardens, modes 2-5 soften (docs/models.md 3.5)"
+    # published first-mode values in the mass-normalised form with tau = lambda_1^2 t:
+    # curvature 40.44, inertia 4.597 (Crespo da Silva & Glynn 1978; Anderson et al. 1996)
+    assert -beta[0] * lam[0] ** 4 / mass[0] == pytest.approx(40.44, abs=0.005)
+    assert inertia[0] / mass[0] == pytest.approx(4.597, abs=0.0005)
