@@ -388,3 +388,46 @@ def design_axes(f, n_points):
     nout = None if pos is None else np.count_nonzero(np.isfinite(pos), axis=1)
     assert modes is None or modes.shape == (n_points,)
     return modes, pos, nout
+
+
+# --------------------------------------------------------------------------------------
+# exact discretisation of a linear SDE dz = F z dt + dW, <dW dW^T> = W dt (van Loan 1978)
+# --------------------------------------------------------------------------------------
+
+def exact_transition(F, W, h):
+    """(Phi, Qd) of the exact one-step Gaussian transition z_{k+1} = Phi z_k + w_k,
+    w_k ~ N(0, Qd), Phi = expm(F h), Qd = int_0^h expm(F s) W expm(F s)^T ds.
+    Van Loan: expm([[-F, W], [0, F^T]] h) = [[., Phi^{-1} Qd], [0, Phi^T]]."""
+    F = np.asarray(F, dtype=float)
+    n = F.shape[0]
+    C = np.zeros((2 * n, 2 * n))
+    C[:n, :n] = -F
+    C[:n, n:] = W
+    C[n:, n:] = F.T
+    E = linalg.expm(C * h)
+    Phi = E[n:, n:].T
+    Qd = Phi @ E[:n, n:]
+    Qd = 0.5 * (Qd + Qd.T)
+    # the Van Loan block against the direct expm of F h
+    assert np.allclose(Phi, linalg.expm(F * h), rtol=1e-12, atol=1e-14)
+    return Phi, Qd
+
+
+def linear_peaks(F, W, h, n_steps, R, rng, index=0, z0=None, chunk=2000):
+    """Monte Carlo of the linear SDE by its exact transition on the grid t_k = k h,
+    k = 0..n_steps, from z0 (default rest).  Returns max_k |z_index(t_k)| per realization
+    (t = 0 included), shape [R].  Noise from the numpy Generator `rng`."""
+    Phi, Qd = exact_transition(F, W, h)
+    Lc = np.linalg.cholesky(Qd)
+    n = F.shape[0]
+    peaks = np.empty(R)
+    for r0 in range(0, R, chunk):
+        m = min(chunk, R - r0)
+        z = np.zeros((m, n)) if z0 is None else np.tile(np.asarray(z0, dtype=float), (m, 1))
+        pk = np.abs(z[:, index]).copy()
+        PhiT, LT = Phi.T, Lc.T
+        for _ in range(n_steps):
+            z = z @ PhiT + rng.standard_normal((m, n)) @ LT
+            np.maximum(pk, np.abs(z[:, index]), out=pk)
+        peaks[r0:r0 + m] = pk
+    return peaks
