@@ -52,6 +52,8 @@ add_library(pagoda_core STATIC
   src/core/srk.c
   src/core/srk_tables.c
   src/core/stats.c
+  src/core/binomial.c
+  src/core/paired.c
   ${PAGODA_EXCITE_SOURCES}
   src/modal/cantilever.c
   ${PAGODA_MODEL_SOURCES}
@@ -61,13 +63,15 @@ add_library(pagoda_core STATIC
   src/job/settings.c
   src/job/settings_doc.c
   src/job/sweep.c
+  src/job/exceedance.c
   src/run/system.c
   src/run/plan.c
   src/run/block.c
   src/run/scheduler.c
   src/run/progress.c
   src/io/h5out.c
-  src/io/h5info.c)
+  src/io/h5info.c
+  src/io/h5rank.c)
 target_include_directories(pagoda_core PUBLIC src ${HDF5_INCLUDE_DIRS} ${RANDOM123_INCLUDE_DIR})
 target_compile_definitions(pagoda_core PUBLIC
   PAGODA_VERSION="${PROJECT_VERSION}" PAGODA_GIT_COMMIT="${PAGODA_GIT_COMMIT}"

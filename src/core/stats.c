@@ -199,3 +199,12 @@ void pg_point_stats_field_mean(const pg_point_stats *s, int f, double *mean, dou
             ss += (v[r] - *mean) * (v[r] - *mean);
     *se = n > 1 ? sqrt(ss / ((double)n - 1.0) / (double)n) : NAN;
 }
+
+long pg_point_stats_exceed_count(const pg_point_stats *s, int f, double threshold)
+{
+    const double *v = s->lane + (size_t)f * s->realizations;
+    long k = 0;
+    for (long r = 0; r < s->realizations; ++r)
+        k += isnan(v[r]) || v[r] > threshold;
+    return k;
+}

@@ -98,5 +98,9 @@ void pg_point_stats_ensemble(const pg_point_stats *s, int k, double *rms, double
 /* Mean and standard error of field f over the valid realizations (two-pass, in
  * realization order). */
 void pg_point_stats_field_mean(const pg_point_stats *s, int f, double *mean, double *se);
+/* Realizations whose field f exceeds threshold, counting every diverged one (NaN) as an
+ * exceedance: a runaway has left the bounded region, and leaving it out would make a
+ * design that runs away more often look safer. */
+long pg_point_stats_exceed_count(const pg_point_stats *s, int f, double threshold);
 
 #endif

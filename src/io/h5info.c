@@ -5,27 +5,7 @@
 #include <hdf5.h>
 
 #include "io/h5info.h"
-
-#define MAX_AXES 32
-
-/* One /design/<path> dataset: numbers [P] or [P][width], or strings [P]. */
-typedef struct info_axis {
-    char path[96];
-    int width;
-    int grouping;
-    long long order;  /* the axis_index attribute */
-    int is_text;
-    double *v;        /* [P][width] */
-    char (*text)[64]; /* [P] */
-} info_axis;
-
-typedef struct info_file {
-    hid_t file;
-    long P;
-    int n_axes;
-    info_axis axis[MAX_AXES];
-    unsigned char *complete;
-} info_file;
+#include "io/h5info_file.h"
 
 static int read_attr_string(hid_t loc, const char *name, char *buf, size_t n)
 {
@@ -66,7 +46,7 @@ static long long read_attr_long(hid_t loc, const char *name)
 }
 
 /* Read a whole dataset into a new buffer; dims[0..rank) returned. */
-static void *read_all(hid_t file, const char *name, hid_t memtype, size_t elem, hsize_t *dims, int *rank)
+void *pg_info_read_all(hid_t file, const char *name, hid_t memtype, size_t elem, hsize_t *dims, int *rank)
 {
     hid_t ds = H5Dopen2(file, name, H5P_DEFAULT);
     if (ds < 0)
@@ -95,12 +75,15 @@ static void *read_all(hid_t file, const char *name, hid_t memtype, size_t elem, 
     return buf;
 }
 
-static void describe_point(const info_file *f, long p, char *buf, size_t n)
+void pg_info_describe_point(const info_file *f, long p, int with_grouping, char *buf, size_t n)
 {
     size_t used = (size_t)snprintf(buf, n, "point %ld", p);
+    int shown = 0;
     for (int a = 0; a < f->n_axes && used < n; ++a) {
         const info_axis *ax = &f->axis[a];
-        used += (size_t)snprintf(buf + used, n - used, "%s%s = ", a ? ", " : ": ", ax->path);
+        if (ax->grouping && !with_grouping)
+            continue;
+        used += (size_t)snprintf(buf + used, n - used, "%s%s = ", shown++ ? ", " : ": ", ax->path);
         if (ax->is_text) {
             used += (size_t)snprintf(buf + used, n - used, "\"%s\"", ax->text[p]);
             continue;
@@ -118,7 +101,7 @@ static void describe_point(const info_file *f, long p, char *buf, size_t n)
 }
 
 /* Points p and q answer the same question: equal in every grouping axis. */
-static int same_group(const info_file *f, long p, long q)
+int pg_info_same_group(const info_file *f, long p, long q)
 {
     for (int a = 0; a < f->n_axes; ++a) {
         const info_axis *ax = &f->axis[a];
@@ -132,7 +115,7 @@ static int same_group(const info_file *f, long p, long q)
     return 1;
 }
 
-static void group_label(const info_file *f, long p, char *buf, size_t n)
+void pg_info_group_label(const info_file *f, long p, char *buf, size_t n)
 {
     size_t used = 0;
     buf[0] = '\0';
@@ -161,44 +144,6 @@ static herr_t list_obs(hid_t g, const char *name, const H5L_info_t *info, void *
             }
     }
     return 0;
-}
-
-/* The best (smallest) complete point of one statistic within each group of points that
- * differ only in non-grouping axes (e.g. a design compared within each analysed mode). */
-static void print_best(FILE *out, const info_file *f, const char *obs, const char *stat)
-{
-    char path[96];
-    snprintf(path, sizeof path, "results/%s/%s", obs, stat);
-    hsize_t dims[3];
-    double *v = read_all(f->file, path, H5T_NATIVE_DOUBLE, sizeof(double), dims, NULL);
-    if (!v || (long)dims[0] != f->P) {
-        if (v)
-            fprintf(out, "  %s has %llu rows, not one per design point: skipped\n", path,
-                    (unsigned long long)dims[0]);
-        free(v);
-        return;
-    }
-    unsigned char *seen = calloc((size_t)f->P, 1);
-    for (long g = 0; seen && g < f->P; ++g) {
-        if (seen[g])
-            continue;
-        long best = -1;
-        for (long p = g; p < f->P; ++p) {
-            if (seen[p] || !same_group(f, g, p))
-                continue;
-            seen[p] = 1;
-            if (f->complete[p] && isfinite(v[p]) && (best < 0 || v[p] < v[best]))
-                best = p;
-        }
-        if (best < 0)
-            continue;
-        char desc[400], label[200];
-        describe_point(f, best, desc, sizeof desc);
-        group_label(f, best, label, sizeof label);
-        fprintf(out, "  lowest %s/%s%s: %.6g  (%s)\n", obs, stat, label, v[best], desc);
-    }
-    free(seen);
-    free(v);
 }
 
 static herr_t list_axes(hid_t g, const char *name, const H5L_info_t *linfo, void *data)
@@ -290,9 +235,10 @@ int pg_h5_info(const char *path, FILE *out, pg_error *err)
     read_attr_string(f.file, "git_commit", commit, sizeof commit);
     read_attr_string(f.file, "time_unit", unit, sizeof unit);
     hsize_t d3[3] = {0}, d4[3] = {0};
-    f.complete = read_all(f.file, "design/complete", H5T_NATIVE_UCHAR, 1, d3, NULL);
+    f.complete = pg_info_read_all(f.file, "design/complete", H5T_NATIVE_UCHAR, 1, d3, NULL);
     f.P = f.complete ? (long)d3[0] : 0;
-    long long *div = read_all(f.file, "results/diverged", H5T_NATIVE_LLONG, sizeof(long long), d4, NULL);
+    f.R = (long)read_attr_long(f.file, "realizations");
+    long long *div = pg_info_read_all(f.file, "results/diverged", H5T_NATIVE_LLONG, sizeof(long long), d4, NULL);
     if (div && (long)d4[0] != f.P) {
         free(div);
         div = NULL; /* reported below as unreadable */
@@ -310,7 +256,7 @@ int pg_h5_info(const char *path, FILE *out, pg_error *err)
         H5Gclose(gd);
     }
     hsize_t tdims[3] = {0};
-    double *t = read_all(f.file, "time", H5T_NATIVE_DOUBLE, sizeof(double), tdims, NULL);
+    double *t = pg_info_read_all(f.file, "time", H5T_NATIVE_DOUBLE, sizeof(double), tdims, NULL);
     int rc = PG_OK;
     if (!f.complete || !div || !t) {
         rc = PG_FAIL(err, PG_EINPUT, "%s: /design, /results/diverged or /time is missing or unreadable", path);
@@ -343,10 +289,9 @@ int pg_h5_info(const char *path, FILE *out, pg_error *err)
         for (int i = 0; i < 16 && obs[i][0]; ++i)
             fprintf(out, " %s", obs[i]);
         fprintf(out, "\n");
-        for (int i = 0; i < 16 && obs[i][0]; ++i) {
-            print_best(out, &f, obs[i], "mean_peak");
-            print_best(out, &f, obs[i], "peak_rms");
-        }
+        f.diverged = div;
+        for (int i = 0; i < 16 && obs[i][0]; ++i)
+            pg_info_print_rankings(out, &f, obs[i]);
     }
     for (int a = 0; a < f.n_axes; ++a) {
         free(f.axis[a].v);

@@ -7,6 +7,7 @@
 
 #include <hdf5.h>
 
+#include "core/binomial.h"
 #include "io/h5out.h"
 
 #define H5_TRY(expr, err, what)                                                      \
@@ -41,6 +42,20 @@ static int attr_long(hid_t loc, const char *name, long long value, pg_error *err
     hid_t space = H5Screate(H5S_SCALAR);
     hid_t attr = space < 0 ? -1 : H5Acreate2(loc, name, H5T_NATIVE_LLONG, space, H5P_DEFAULT, H5P_DEFAULT);
     herr_t w = attr < 0 ? -1 : H5Awrite(attr, H5T_NATIVE_LLONG, &value);
+    if (attr >= 0)
+        H5Aclose(attr);
+    if (space >= 0)
+        H5Sclose(space);
+    if (w < 0)
+        return PG_FAIL(err, PG_ERUNTIME, "HDF5: cannot write attribute %s", name);
+    return PG_OK;
+}
+
+static int attr_double(hid_t loc, const char *name, double value, pg_error *err)
+{
+    hid_t space = H5Screate(H5S_SCALAR);
+    hid_t attr = space < 0 ? -1 : H5Acreate2(loc, name, H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT);
+    herr_t w = attr < 0 ? -1 : H5Awrite(attr, H5T_NATIVE_DOUBLE, &value);
     if (attr >= 0)
         H5Aclose(attr);
     if (space >= 0)
@@ -113,9 +128,16 @@ static int write_strings(hid_t loc, const char *name, const char *const *values,
     return rc;
 }
 
-/* What one observable's rows go to. */
+/* A proportion with its Wilson interval: three [P] datasets. */
+typedef struct proportion_datasets {
+    hid_t value, lo, hi;
+} proportion_datasets;
+
+/* What one observable's rows go to (p_exceed: only with an output.exceedance of it).
+ * Only hid_t members: close_datasets walks it as an array of them. */
 typedef struct obs_datasets {
     hid_t peak_rms, t_peak_rms, rms, mean, samples;
+    proportion_datasets p_exceed;
 } obs_datasets;
 
 typedef struct field_datasets {
@@ -129,6 +151,7 @@ struct pg_h5_run {
     int rank;
     hid_t file;
     hid_t complete, n_valid, diverged;
+    proportion_datasets diverged_fraction;
     obs_datasets *obs;      /* [n_obs] */
     field_datasets *field;  /* [n_fields] */
     double *rms, *mean, *sample_rows;
@@ -282,6 +305,34 @@ static int write_grid_and_design(pg_h5_run *run, pg_error *err)
     return rc;
 }
 
+/* NAME, NAME_lo, NAME_hi [P]: a proportion and its 95 % Wilson score interval. */
+static int make_proportion(hid_t g, const char *name, const hsize_t *dims, proportion_datasets *out,
+                           pg_error *err)
+{
+    char lo[64], hi[64];
+    snprintf(lo, sizeof lo, "%s_lo", name);
+    snprintf(hi, sizeof hi, "%s_hi", name);
+    if (make_dataset(g, name, H5T_IEEE_F64LE, 1, dims, &out->value, err) ||
+        make_dataset(g, lo, H5T_IEEE_F64LE, 1, dims, &out->lo, err) ||
+        make_dataset(g, hi, H5T_IEEE_F64LE, 1, dims, &out->hi, err) ||
+        attr_string(out->lo, "doc", "lower end of the 95 % Wilson score interval (z = 1.959964)", err) ||
+        attr_string(out->hi, "doc", "upper end of the 95 % Wilson score interval (z = 1.959964)", err))
+        return err->code;
+    return PG_OK;
+}
+
+/* k of n as value, lo, hi at row p. */
+static int write_proportion(const proportion_datasets *d, hsize_t row, long k, long n, pg_error *err)
+{
+    double v[3] = {n > 0 ? (double)k / (double)n : NAN, NAN, NAN};
+    pg_wilson_interval(k, n, PG_Z95, &v[1], &v[2]);
+    if (write_rows(d->value, H5T_NATIVE_DOUBLE, row, 1, &v[0], err) ||
+        write_rows(d->lo, H5T_NATIVE_DOUBLE, row, 1, &v[1], err) ||
+        write_rows(d->hi, H5T_NATIVE_DOUBLE, row, 1, &v[2], err))
+        return err->code;
+    return PG_OK;
+}
+
 static int create_results(pg_h5_run *run, pg_error *err)
 {
     const pg_job *job = run->job;
@@ -292,7 +343,8 @@ static int create_results(pg_h5_run *run, pg_error *err)
     hsize_t dims[3] = {P, 0, 0};
     if (make_group(run->file, "results", &g_res, err) ||
         make_dataset(g_res, "n_valid", H5T_STD_I64LE, 1, dims, &run->n_valid, err) ||
-        make_dataset(g_res, "diverged", H5T_STD_I64LE, 1, dims, &run->diverged, err))
+        make_dataset(g_res, "diverged", H5T_STD_I64LE, 1, dims, &run->diverged, err) ||
+        make_proportion(g_res, "diverged_fraction", dims, &run->diverged_fraction, err))
         return err->code;
     if (job->samples > 0 && make_group(run->file, "samples", &g_samples, err))
         return err->code;
@@ -312,6 +364,13 @@ static int create_results(pg_h5_run *run, pg_error *err)
             make_dataset(groups[k], "rms", H5T_IEEE_F64LE, 2, dt, &d->rms, err) ||
             make_dataset(groups[k], "mean", H5T_IEEE_F64LE, 2, dt, &d->mean, err))
             rc = err->code;
+        for (int i = 0; rc == PG_OK && i < job->n_exceed; ++i)
+            if (lay->field_obs[plan->exceed_field[i]] == k &&
+                (make_proportion(groups[k], "p_exceed", dims, &d->p_exceed, err) ||
+                 attr_double(d->p_exceed.value, "threshold", job->exceed[i].threshold, err) ||
+                 attr_string(d->p_exceed.value, "doc", "P(max_t |y| > threshold) over all realizations, a "
+                             "diverged one counted as exceeding", err)))
+                rc = err->code;
         if (rc == PG_OK && job->samples > 0) {
             hsize_t sd[3] = {P, (hsize_t)job->samples, T};
             rc = make_dataset(g_samples, m0->obs[k].name, H5T_IEEE_F64LE, 3, sd, &d->samples, err);
@@ -356,8 +415,9 @@ static void free_run(pg_h5_run *run)
 
 static void close_datasets(pg_h5_run *run)
 {
-    hid_t *fixed[] = {&run->complete, &run->n_valid, &run->diverged};
-    for (int i = 0; i < 3; ++i)
+    hid_t *fixed[] = {&run->complete, &run->n_valid, &run->diverged, &run->diverged_fraction.value,
+                      &run->diverged_fraction.lo, &run->diverged_fraction.hi};
+    for (size_t i = 0; i < sizeof fixed / sizeof fixed[0]; ++i)
         if (*fixed[i] > 0)
             H5Dclose(*fixed[i]);
     for (int k = 0; run->obs && k < run->plan->n_obs; ++k) {
@@ -486,7 +546,8 @@ int pg_h5_point_done(void *ctx, int p, const pg_point_stats *st, pg_error *err)
     const unsigned char one = 1;
     long long n_valid = st->n_valid, diverged = job->realizations - st->n_valid;
     if (write_rows(run->n_valid, H5T_NATIVE_LLONG, row, 1, &n_valid, err) ||
-        write_rows(run->diverged, H5T_NATIVE_LLONG, row, 1, &diverged, err))
+        write_rows(run->diverged, H5T_NATIVE_LLONG, row, 1, &diverged, err) ||
+        write_proportion(&run->diverged_fraction, row, (long)diverged, job->realizations, err))
         return err->code;
     const size_t field = (size_t)st->n_obs * st->n_out;
     for (int k = 0; k < st->n_obs; ++k) {
@@ -507,6 +568,13 @@ int pg_h5_point_done(void *ctx, int p, const pg_point_stats *st, pg_error *err)
             if (write_rows(d->samples, H5T_NATIVE_DOUBLE, row, 1, run->sample_rows, err))
                 return err->code;
         }
+    }
+    for (int i = 0; i < job->n_exceed; ++i) {
+        const int f = run->plan->exceed_field[i];
+        const obs_datasets *d = &run->obs[lay->field_obs[f]];
+        const long k = pg_point_stats_exceed_count(st, f, job->exceed[i].threshold);
+        if (write_proportion(&d->p_exceed, row, k, job->realizations, err))
+            return err->code;
     }
     for (int f = 0; f < lay->n_fields; ++f) {
         const field_datasets *d = &run->field[f];

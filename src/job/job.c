@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "core/srk.h"
+#include "job/exceedance.h"
 #include "job/job.h"
 #include "job/job_sections.h"
 #include "job/section.h"
@@ -172,8 +173,10 @@ static int load_output_section(const pg_cfg *c, pg_job *job, pg_error *err)
     config_setting_t *g;
     pg_output_settings os;
     unsigned char given[16];
+    /* exceedance holds observable names, which only the model knows: not a schema setting */
+    static const char *const reserved[] = {"exceedance", NULL};
     if (group_or_fail(c, "output", 0, &g, err) ||
-        pg_section_load(c, g, "output", &pg_output_schema, NULL, &os, given, err))
+        pg_section_load(c, g, "output", &pg_output_schema, reserved, &os, given, err))
         return err->code;
     if (os.samples > job->realizations)
         return pg_setting_fail(c, config_setting_get_member(g, "samples"), err,
@@ -182,7 +185,7 @@ static int load_output_section(const pg_cfg *c, pg_job *job, pg_error *err)
     job->per_realization = os.per_realization;
     job->samples = (int)os.samples;
     job->divergence_bound = os.divergence_bound;
-    return PG_OK;
+    return pg_exceedance_load(c, g, job, err);
 }
 
 static int check_integrator(const pg_cfg *c, const pg_job *job, pg_error *err)
@@ -270,5 +273,6 @@ void pg_job_free(pg_job *job)
     free(job->axes);
     free(job->dim_count);
     free(job->job_text);
+    free(job->exceed);
     memset(job, 0, sizeof *job);
 }

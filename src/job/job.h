@@ -44,6 +44,13 @@ typedef struct pg_axis {
     int dim;                    /* which dimension of the design space it belongs to */
 } pg_axis;
 
+/* One output.exceedance entry: P(max_t |obs| > threshold) is stored per point. */
+typedef struct pg_exceedance {
+    char name[32];              /* the observable, checked against the model in run/plan.c */
+    double threshold;           /* > 0, in the observable's units */
+    char where[320];            /* "file:line: output.exceedance.NAME", for messages */
+} pg_exceedance;
+
 typedef struct pg_job {
     char file[512];
     char name[128];
@@ -68,6 +75,8 @@ typedef struct pg_job {
     int per_realization;
     int samples;
     double divergence_bound;
+    int n_exceed;
+    pg_exceedance *exceed;     /* [n_exceed] */
 
     int n_axes;
     pg_axis *axes;

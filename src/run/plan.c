@@ -60,6 +60,36 @@ static int same_shape(const pg_job *job, const pg_model *a, const pg_model *b, i
     return PG_OK;
 }
 
+/* output.exceedance names observables, which exist only now that the model is set up:
+ * each must be one, and have the peak reducer that P(max_t |y| > threshold) is made of. */
+static int bind_exceedances(pg_plan *plan, const pg_job *job, pg_error *err)
+{
+    const pg_model *m0 = &plan->pt[0].model;
+    plan->exceed_field = pg_calloc((size_t)(job->n_exceed > 0 ? job->n_exceed : 1), sizeof(int), err);
+    if (!plan->exceed_field)
+        return err->code;
+    for (int i = 0; i < job->n_exceed; ++i) {
+        const pg_exceedance *e = &job->exceed[i];
+        int k = 0;
+        while (k < m0->n_obs && strcmp(m0->obs[k].name, e->name) != 0)
+            ++k;
+        if (k == m0->n_obs) {
+            char list[400] = "";
+            for (int j = 0; j < m0->n_obs; ++j) {
+                strncat(list, j ? ", " : "", sizeof list - strlen(list) - 1);
+                strncat(list, m0->obs[j].name, sizeof list - strlen(list) - 1);
+            }
+            return PG_FAIL(err, PG_EINPUT, "%s: \"%s\" is not an observable of model %s (observables: %s)",
+                           e->where, e->name, job->model_type->schema.name, list);
+        }
+        plan->exceed_field[i] = pg_stats_layout_field(&plan->layout, k, PG_REDUCE_PEAK);
+        if (plan->exceed_field[i] < 0)
+            return PG_FAIL(err, PG_EINPUT, "%s: observable %s has no peak reducer, so no exceedance "
+                           "probability", e->where, e->name);
+    }
+    return PG_OK;
+}
+
 int pg_plan_build(pg_plan *plan, const pg_job *job, pg_error *err)
 {
     memset(plan, 0, sizeof *plan);
@@ -111,6 +141,8 @@ int pg_plan_build(pg_plan *plan, const pg_job *job, pg_error *err)
         masks[k] = m0->obs[k].reducers;
     rc = pg_stats_layout_init(&plan->layout, m0->n_obs, masks, job->n_out, err);
     free(masks);
+    if (rc == PG_OK)
+        rc = bind_exceedances(plan, job, err);
     if (rc != PG_OK) {
         pg_plan_free(plan);
         return rc;
@@ -129,6 +161,8 @@ void pg_plan_free(pg_plan *plan)
     }
     free(plan->pt);
     pg_stats_layout_free(&plan->layout);
+    free(plan->exceed_field);
+    plan->exceed_field = NULL;
     plan->pt = NULL;
 }
 

@@ -23,6 +23,7 @@ typedef struct pg_plan {
     long n_items;       /* n_points * n_blocks, item i = (point i / n_blocks, block i % n_blocks) */
     int n_obs;          /* the same observables at every point of a job */
     pg_stats_layout layout;
+    int *exceed_field;  /* [job->n_exceed]: the layout field of each exceedance's peak */
     int max_state;      /* model + excitation states */
     int max_aux, max_input, max_feedback, max_noise, max_scratch_rows;
     int stride;         /* lanes rounded up for the random-number quantum */

@@ -324,6 +324,17 @@ def file_cases():
     t = edit(("samples = 0;", "samples = 0; divergence_bound = 0.0;"))
     add("divergence_bound-0", t, at(t, "divergence_bound", "output.divergence_bound"))
 
+    # output.exceedance: thresholds must be finite numbers > 0 of observables of the model
+    for id_, value in (("0", "0.0"), ("negative", "-0.5"), ("int-0", "0"), ("string", "\"big\""),
+                       ("array", "[0.5]")):
+        t = edit(("samples = 0; };", f"samples = 0;\n  exceedance = {{ tip = {value}; }}; }};"))
+        add(f"exceedance-{id_}", t, at(t, "exceedance", "output.exceedance.tip"))
+    t = edit(("samples = 0; };", "samples = 0;\n  exceedance = { theta = 0.01;\n    tipp = 0.5; }; };"))
+    add("exceedance-unknown-observable", t, at(t, "tipp", "output.exceedance.tipp"),
+        "observables: theta, theta_dot, tip")
+    t = edit(("samples = 0; };", "samples = 0;\n  exceedance = 0.5; };"))
+    add("exceedance-not-a-group", t, at(t, "exceedance", "output.exceedance"))
+
     # more output interval than steps
     t = edit(("  output_every = 10;", "  output_every = 1000;"))
     add("output_every-beyond-steps", t, at(t, "output_every", "job.output_every"))
