@@ -28,6 +28,7 @@ from .points import (
     position_matrix,
     single_outrigger_points,
 )
+from .ranking import RULE_MEAN_PEAK, diverged_fraction
 
 _BAR_COLOR = "tab:blue"
 _BEST_COLOR = "tab:orange"
@@ -36,8 +37,12 @@ _MISSING_STYLE = {"facecolor": "none", "edgecolor": "0.6", "hatch": "///", "line
 
 def position_sweep_figure(res: PagodaResults, obs: str) -> Figure:
     """Mean peak of `obs` against single-outrigger position, one panel per mode
-    (thesis Fig 3.3 style), the lowest bar of each panel highlighted.
+    (thesis Fig 3.3 style), the best point of each panel highlighted.
 
+    The best point and its comparison with the runner-up come from
+    ranking.rank_points: by mean peak with the paired difference when nothing
+    diverged, else by exceedance or diverged fraction (the title says which).
+    Bars of points that lost realizations carry their diverged fraction.
     Points with more than one outrigger have no single position and are left
     out; missing points are drawn as hatched empty slots, never as zero bars.
     """
@@ -60,6 +65,12 @@ def position_sweep_figure(res: PagodaResults, obs: str) -> Figure:
                           width, best.get(mode))
         ax.set_title(_sweep_panel_title(mode, best.get(mode)), fontsize=10)
         ax.set_ylabel(_peak_label(observable))
+    # one tick per swept position, labelled on every panel (the panels share the x axis,
+    # so the ticks are those of every mode together; sharex would hide upper labels)
+    ticks = np.unique(position_matrix(res)[points, 0])
+    for ax in axes:
+        ax.set_xticks(ticks, [f"{x:.3g}" for x in ticks])
+        ax.tick_params(axis="x", labelbottom=True)
     axes[-1].set_xlabel("outrigger position x/L")
     fig.suptitle(_suptitle(res, observable, "mean peak vs outrigger position", avail),
                  fontsize=10)
@@ -110,16 +121,33 @@ def _draw_sweep_panel(ax, res: PagodaResults, observable: Observable, points: np
     ax.bar(x, height, width=width, yerr=observable.mean_peak_se[shown], color=colors,
            ecolor="black", capsize=2, label="mean peak ± se")
     _mark_missing(ax, position_matrix(res)[points[~usable], 0], width)
+    top = np.nanmax(height + np.nan_to_num(observable.mean_peak_se[shown])) if shown.size else 0.0
+    top = top if top > 0 else 1.0
     if best is not None:
-        ax.annotate(f"best {best.position:.3g}", xy=(best.position, best.mean_peak
-                                                     + best.mean_peak_se),
+        # a best point whose realizations all diverged has no bar: mark its slot's foot
+        y = best.mean_peak + best.mean_peak_se if np.isfinite(best.mean_peak) else 0.0
+        ax.annotate(f"best {best.position:.3g}", xy=(best.position, np.nan_to_num(y)),
                     xytext=(0, 3), textcoords="offset points", ha="center",
                     va="bottom", fontsize=8, color=_BEST_COLOR)
-    if shown.size:
-        top = np.nanmax(height + np.nan_to_num(observable.mean_peak_se[shown]))
-        ax.set_ylim(0.0, 1.2 * top if top > 0 else 1.0)
+    _annotate_diverged(ax, res, observable, points, top)
+    ax.set_ylim(0.0, 1.3 * top)
     if np.any(~usable):
         ax.legend(fontsize=8, loc="best")
+
+
+def _annotate_diverged(ax, res: PagodaResults, observable: Observable, points: np.ndarray,
+                       top: float) -> None:
+    """'div 7.5%' over every point that lost realizations, so that a bar which
+    is a mean over survivors is never read as the whole ensemble."""
+    fraction = diverged_fraction(res).value
+    for p in points:
+        if not res.complete[p] or not res.diverged[p] > 0:
+            continue
+        height = observable.mean_peak[p] + np.nan_to_num(observable.mean_peak_se[p])
+        y = height if np.isfinite(height) else 0.5 * top
+        ax.annotate(f"div {100.0 * fraction[p]:.3g}%", xy=(position_matrix(res)[p, 0], y),
+                    xytext=(0, 12), textcoords="offset points", ha="center", va="bottom",
+                    fontsize=7, color="tab:red")
 
 
 def _draw_grouped_bars(ax, res: PagodaResults, observable: Observable, avail: Availability,
@@ -212,11 +240,21 @@ def _peak_label(observable: Observable) -> str:
 
 
 def _sweep_panel_title(mode: int, best: Optional[BestPoint]) -> str:
-    """Panel title naming the best position, so it is readable without colour."""
+    """Panel title naming the best position and how sure the ranking is, so
+    it is readable without colour: the paired difference to the runner-up (or
+    'cannot be told apart'), and the rule when survivors could not be ranked."""
     if best is None:
         return f"{mode_label(mode)} (no usable point)"
-    return (f"{mode_label(mode)}: best x/L = {best.position:.3g} "
-            f"(mean peak {best.mean_peak:.3g} ± {best.mean_peak_se:.2g})")
+    ranking = best.ranking
+    if ranking is None or ranking.rule == RULE_MEAN_PEAK:
+        head = (f"{mode_label(mode)}: best x/L = {best.position:.3g} "
+                f"(mean peak {best.mean_peak:.3g} ± {best.mean_peak_se:.2g})")
+    else:
+        p = ranking.best
+        head = (f"{mode_label(mode)}: best x/L = {best.position:.3g} by {ranking.statistic} "
+                f"{ranking.value[p]:.2g} [{ranking.lo[p]:.2g}, {ranking.hi[p]:.2g}] "
+                "(divergence: survivor means not ranked)")
+    return head if ranking is None else f"{head}\n{ranking.comparison()}"
 
 
 def _suptitle(res: PagodaResults, observable: Observable, what: str,

@@ -27,6 +27,18 @@ _ENSEMBLE_DATASETS = ("peak_rms", "t_peak_rms", "rms", "mean")
 REDUCERS = ("peak", "t_peak", "time_rms", "time_mean", "final", "integral")
 
 
+@dataclass(frozen=True)
+class Proportion:
+    """A per-point proportion and its 95 % Wilson score interval: the datasets
+    NAME, NAME_lo and NAME_hi [P] (e.g. /results/diverged_fraction). `threshold`
+    is the `threshold` attribute of NAME when it has one (p_exceed)."""
+
+    value: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    threshold: Optional[float] = None
+
+
 class PagodaFileError(Exception):
     """A result file cannot be used: missing, not HDF5, incomplete or of an
     unknown schema. The message is one line meant for the user, which is why the
@@ -49,6 +61,7 @@ class Observable:
     means: dict = field(default_factory=dict)
     mean_ses: dict = field(default_factory=dict)
     values: dict = field(default_factory=dict)
+    p_exceed: Optional[Proportion] = None
     source: str = ""
 
     @property
@@ -105,6 +118,7 @@ class PagodaResults:
     results: dict
     n_valid: np.ndarray
     diverged: np.ndarray
+    diverged_fraction: Optional[Proportion] = None
     sample_observables: tuple = field(default_factory=tuple)
 
     @property
@@ -175,6 +189,7 @@ def _read_contents(path: str, h5: h5py.File, attrs: dict) -> PagodaResults:
         results=results,
         n_valid=_dataset(path, h5, "/results/n_valid").astype(int),
         diverged=_dataset(path, h5, "/results/diverged").astype(int),
+        diverged_fraction=_proportion(path, h5, "/results/diverged_fraction"),
         sample_observables=tuple(sorted(h5["/samples"])) if "samples" in h5 else (),
     )
     _check_shapes(loaded)
@@ -248,6 +263,22 @@ def _dataset(path: str, h5: h5py.File, name: str) -> np.ndarray:
     return np.asarray(obj[()])
 
 
+def _proportion(path: str, h5: h5py.File, name: str) -> Optional[Proportion]:
+    """NAME with NAME_lo and NAME_hi, or None when the file has no NAME (files
+    written before these datasets existed, or an observable without a threshold).
+    Half of the triple is a broken file, named in the error."""
+    if name not in h5:
+        return None
+    obj = h5[name]
+    threshold = obj.attrs.get("threshold")
+    return Proportion(
+        value=_dataset(path, h5, name).astype(float),
+        lo=_dataset(path, h5, f"{name}_lo").astype(float),
+        hi=_dataset(path, h5, f"{name}_hi").astype(float),
+        threshold=None if threshold is None else float(_decode(threshold)),
+    )
+
+
 def _observable_names(path: str, h5: h5py.File) -> list:
     """The /results subgroups; /results/n_valid and /results/diverged are
     datasets beside them, not observables."""
@@ -277,6 +308,7 @@ def _read_observable(path: str, h5: h5py.File, name: str) -> Observable:
         means=means,
         mean_ses=ses,
         values=values,
+        p_exceed=_proportion(path, h5, f"/results/{name}/p_exceed"),
         source=path,
         **ensemble,
     )
@@ -301,6 +333,13 @@ def _check_shapes(res: PagodaResults) -> None:
     expected = {f"/design/{name}": values.shape for name, values in res.axes.items()}
     expected["/results/n_valid"] = res.n_valid.shape
     expected["/results/diverged"] = res.diverged.shape
+    proportions = {"/results/diverged_fraction": res.diverged_fraction}
+    proportions.update({f"/results/{obs.name}/p_exceed": obs.p_exceed
+                        for obs in res.results.values()})
+    for name, prop in proportions.items():
+        if prop is not None:
+            for suffix in ("", "_lo", "_hi"):
+                expected[name + suffix] = getattr(prop, suffix[1:] or "value").shape
     for obs in res.results.values():
         for key in ("peak_rms", "t_peak_rms"):
             expected[f"/results/{obs.name}/{key}"] = getattr(obs, key).shape

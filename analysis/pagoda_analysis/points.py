@@ -12,6 +12,7 @@ import re
 import numpy as np
 
 from .load import PagodaFileError, PagodaResults
+from .ranking import Ranking, rank_points
 
 #: The eb_outrigger settings these figures are about (/design/<path>).
 POSITIONS_AXIS = "model.positions"
@@ -55,12 +56,14 @@ class Availability:
 
 @dataclass(frozen=True)
 class BestPoint:
-    """The lowest mean peak within one mode."""
+    """The best point within one mode, by the rule `ranking.rule` (mean peak
+    when no candidate diverged, else exceedance or diverged fraction)."""
 
     point: int
     position: float
     mean_peak: float
     mean_peak_se: float
+    ranking: Optional[Ranking] = None
 
 
 def default_observable(res: PagodaResults) -> str:
@@ -148,26 +151,26 @@ def mode_label(mode: int) -> str:
 
 
 def best_positions(res: PagodaResults, obs: str) -> dict:
-    """Per mode, the single-outrigger position with the lowest usable mean peak.
+    """Per mode, the best single-outrigger position (ranking.rank_points).
 
-    Missing points are never candidates, so a zero left in an unfinished point
-    cannot win. Ties go to the first point in sweep order. Modes with no usable
-    point are left out of the result.
+    Incomplete points are never candidates, so a zero left in an unfinished
+    point cannot win. Ties go to the first point in sweep order. Modes with no
+    rankable point are left out of the result.
     """
     observable = res.observable(obs)
     selection = single_outrigger_points(res)
-    usable = availability(res, obs, selection).usable
     best = {}
     for mode in modes(res, selection):
-        candidates = selection[usable & (mode_values(res)[selection] == mode)]
-        if candidates.size == 0:
+        ranking = rank_points(res, obs, selection[mode_values(res)[selection] == mode])
+        if ranking.best is None:
             continue
-        point = int(candidates[np.argmin(observable.mean_peak[candidates])])
+        point = ranking.best
         best[mode] = BestPoint(
             point=point,
             position=float(position_matrix(res)[point, 0]),
             mean_peak=float(observable.mean_peak[point]),
             mean_peak_se=float(observable.mean_peak_se[point]),
+            ranking=ranking,
         )
     return best
 

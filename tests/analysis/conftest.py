@@ -14,11 +14,12 @@ import subprocess
 import sys
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Sequence
+from typing import Optional, Sequence
 
 import h5py
 import numpy as np
 import pytest
+from scipy.stats import binomtest
 
 ANALYSIS_DIR = Path(__file__).resolve().parents[2] / "analysis"
 if str(ANALYSIS_DIR) not in sys.path:
@@ -62,8 +63,13 @@ def sweep(positions: Sequence[float], modes: Sequence[int], peak) -> list:
 
 def write_results(path: Path, points: Sequence[Point], *, form: str = "single_mode",
                   n_modes: int = 2, realizations: int = 8, schema_version=2,
-                  per_realization: bool = True, samples: int = 0) -> Path:
-    """Write a schema-2 pagoda file with the given points and return its path."""
+                  per_realization: bool = True, samples: int = 0,
+                  threshold: Optional[float] = None, proportions: bool = True) -> Path:
+    """Write a schema-2 pagoda file with the given points and return its path.
+
+    `threshold` adds /results/<obs>/p_exceed for every observable, computed
+    from the per-realization peaks the file holds (diverged ones counting);
+    proportions=False leaves out diverged_fraction (a file from before it)."""
     n_points = len(points)
     n_max = max(len(p.positions) for p in points)
     with h5py.File(path, "w") as h5:
@@ -76,14 +82,25 @@ def write_results(path: Path, points: Sequence[Point], *, form: str = "single_mo
         for k, (name, units) in enumerate(_observables(form, n_modes).items()):
             scale = 1.0 + k
             _write_observable(h5, name, units, points, time, scale, realizations,
-                              per_realization)
+                              per_realization, threshold)
             if samples:
                 h5[f"/samples/{name}"] = np.zeros((n_points, samples, N_TIMES))
         n_valid = [0 if not p.complete else realizations - p.diverged for p in points]
         h5["/results/n_valid"] = np.array(n_valid, dtype=np.int64)
-        h5["/results/diverged"] = np.array([p.diverged if p.complete else 0 for p in points],
-                                           dtype=np.int64)
+        diverged = [p.diverged if p.complete else 0 for p in points]
+        h5["/results/diverged"] = np.array(diverged, dtype=np.int64)
+        if proportions:
+            _write_proportion(h5, "/results/diverged_fraction", diverged, realizations)
     return path
+
+
+def _write_proportion(h5: h5py.File, name: str, counts: Sequence[int], n: int) -> None:
+    """NAME, NAME_lo, NAME_hi as the engine writes them; the interval from
+    SciPy's Wilson score interval, independently of the analysis package."""
+    cis = [binomtest(int(k), n).proportion_ci(0.95, method="wilson") for k in counts]
+    h5[name] = np.asarray(counts, dtype=float) / n
+    h5[f"{name}_lo"] = np.array([ci.low for ci in cis])
+    h5[f"{name}_hi"] = np.array([ci.high for ci in cis])
 
 
 def _observables(form: str, n_modes: int) -> dict:
@@ -145,7 +162,7 @@ def _write_coefficients(h5: h5py.File, n_points: int, form: str, n_modes: int) -
 
 def _write_observable(h5: h5py.File, name: str, units: str, points: Sequence[Point],
                       time: np.ndarray, scale: float, realizations: int,
-                      per_realization: bool) -> None:
+                      per_realization: bool, threshold: Optional[float]) -> None:
     """/results/<obs>: the statistics follow the point's mean peak; rms(t) is a
     rising curve reaching 0.7 × mean peak, so every point has its own line."""
     done = np.array([p.complete for p in points])
@@ -165,10 +182,17 @@ def _write_observable(h5: h5py.File, name: str, units: str, points: Sequence[Poi
     group["mean_t_peak_se"] = np.full(len(points), time[-1] / 20)
     group["rms"] = rms
     group["mean"] = np.zeros_like(rms)
+    # per-realization values: the first `diverged` realizations of a point are NaN
+    spread = np.linspace(0.9, 1.1, realizations)
+    lost = np.arange(realizations)[None, :] < np.array([p.diverged for p in points])[:, None]
+    peak = np.where(lost, np.nan, mean_peak[:, None] * spread[None, :])
     if per_realization:
-        spread = np.linspace(0.9, 1.1, realizations)
-        group["peak"] = mean_peak[:, None] * spread[None, :]
-        group["time_rms"] = 0.5 * mean_peak[:, None] * spread[None, :]
+        group["peak"] = peak
+        group["time_rms"] = 0.5 * peak
+    if threshold is not None:
+        exceeding = np.count_nonzero(np.isnan(peak) | (peak > threshold), axis=1)
+        _write_proportion(h5, f"/results/{name}/p_exceed", exceeding, realizations)
+        group["p_exceed"].attrs["threshold"] = threshold
 
 
 def run_cli(*args: str) -> subprocess.CompletedProcess:

@@ -3,6 +3,7 @@ are written, and user errors end with exit 1 and one line, no traceback."""
 
 import h5py
 import numpy as np
+from scipy.stats import binomtest
 
 from conftest import Point, run_cli
 
@@ -50,7 +51,8 @@ def test_summary_table(sweep_file):
     rows = lines[3:-1]
     assert len(rows) == 13
     assert rows[9].split() == ["9", "0.9", "1", "incomplete"]
-    assert rows[1].split() == ["1", "0.1", "2", "NaN", "8"]
+    # all 8 realizations diverged: count, fraction and the Wilson interval [0.68, 1]
+    assert rows[1].split() == ["1", "0.1", "2", "NaN", "8", "1", "[0.68,", "1]"]
     assert rows[12].split()[:3] == ["12", "0.3,", "0.6"]
     assert lines[-1] == "2 of 13 points missing (1 incomplete, 1 with NaN statistics)"
 
@@ -60,7 +62,9 @@ def test_summary_values(make_results):
                                                       diverged=2)])), "--obs", "tip")
     row = proc.stdout.splitlines()[3].split()
     peak_rms = 0.7 * 0.0369 * (1.0 - np.exp(-3.0))  # the fixture's rms(t) at its end
-    assert row[3:] == ["0.0369", "±", "0.0012", f"{peak_rms:.4g}", "2"]
+    ci = binomtest(2, 8).proportion_ci(0.95, method="wilson")  # 2 of R = 8 diverged
+    assert row[3:] == ["0.0369", "±", "0.0012", f"{peak_rms:.4g}", "2", "0.25",
+                       f"[{ci.low:.2g},", f"{ci.high:.2g}]"]
 
 
 def test_wrong_schema_version(make_results):
