@@ -1,4 +1,4 @@
-"""Command line: position-sweep, compare and summary of one result file.
+"""Command line: position-sweep, compare, modal-share and summary of one result file.
 
 Problems with the input (missing file or dataset, unknown schema, unknown
 observable) end with exit status 1 and a one-line message: they are user
@@ -55,6 +55,11 @@ def _parser() -> argparse.ArgumentParser:
     _add_common(compare, with_output=True)
     compare.set_defaults(run=_run_compare)
 
+    share = commands.add_parser(
+        "modal-share", help="a physical response per mode and each mode's share of it, by position")
+    _add_common(share, with_output=True)
+    share.set_defaults(run=_run_modal_share)
+
     summary = commands.add_parser("summary", help="text table of every point")
     _add_common(summary, with_output=False)
     summary.set_defaults(run=_run_summary)
@@ -107,6 +112,17 @@ def _run_compare(args: argparse.Namespace) -> int:
 
     res, obs = _loaded(args)
     fig = compare_figure(res, obs)
+    save_figure(fig, args.output)
+    _report(args.output, len(fig.axes), [availability(res, obs).message()])
+    return 0
+
+
+def _run_modal_share(args: argparse.Namespace) -> int:
+    """Draw the modal share of a physical response."""
+    from .figures import modal_share_figure, save_figure  # matplotlib only when drawing
+
+    res, obs = _loaded(args)
+    fig = modal_share_figure(res, obs)
     save_figure(fig, args.output)
     _report(args.output, len(fig.axes), [availability(res, obs).message()])
     return 0

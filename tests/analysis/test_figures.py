@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from matplotlib.container import BarContainer
 
-from conftest import Point
+from conftest import Point, sweep
 from pagoda_analysis import PagodaFileError, load
 from pagoda_analysis.figures import compare_figure, position_sweep_figure, save_figure
 
@@ -118,3 +118,28 @@ def test_compare_coupled_form_single_group(make_results):
     assert fig.axes[1].get_title() == "coupled"
     labels = [c.get_label() for c in fig.axes[0].containers if isinstance(c, BarContainer)]
     assert len(set(labels)) == 3
+
+
+def test_modal_share_sums_to_one_and_orders_modes(make_results):
+    """Shares are peak_rms_n^2 / sum_k peak_rms_k^2 per position (synthetic file: mode 1
+    four times mode 2 in rms, so 16/17 and 1/17), and every tick is labelled."""
+    from pagoda_analysis.figures import modal_share_figure
+    pts = sweep([0.3, 0.6, 0.9], [1, 2], lambda x, m: 4.0 * x if m == 1 else x)
+    res = load(make_results(pts))
+    fig = modal_share_figure(res, "tip")
+    top, bottom = fig.axes
+    heights = {}
+    for patch in bottom.patches:
+        heights.setdefault(round(patch.get_x() + patch.get_width() / 2, 6), []).append(patch.get_height())
+    for x, hs in heights.items():
+        assert sum(hs) == pytest.approx(1.0)
+        assert hs[0] == pytest.approx(16.0 / 17.0)
+    assert [t.get_text() for t in bottom.get_xticklabels()] == ["0.3", "0.6", "0.9"]
+    assert "one earthquake" in fig._suptitle.get_text()
+
+
+def test_modal_share_needs_two_modes(make_results):
+    from pagoda_analysis.figures import modal_share_figure
+    res = load(make_results(sweep([0.3, 0.6], [1], lambda x, m: x)))
+    with pytest.raises(PagodaFileError, match="at least two modes"):
+        modal_share_figure(res, "tip")
