@@ -42,7 +42,8 @@ static const pg_setting job_settings[PG_JOB_COUNT] = {
                                  .def = 0, .unit = "steps",
                                  .doc = "0: every point steps with dt; N > 0: each point divides dt into the fewest "
                                         "equal substeps that resolve the model's period (the analysed mode's, or the "
-                                        "fastest retained mode's) with >= N steps; dt then sets the output grid"},
+                                        "fastest retained mode's) and the excitation's fastest one with >= N steps; "
+                                        "dt then sets the output grid"},
 };
 
 const pg_schema pg_job_schema = {

@@ -635,14 +635,36 @@ static void eb_observe(const pg_model *m, const double *x, const double *aux, do
             tipd[l] += f * vn[l];
         }
     }
-    double *energy = obs + (size_t)(M + 2) * stride;
-    for (int l = 0; l < lanes; ++l) {
-        double th[MMAX], v[MMAX];
-        for (int n = 0; n < M; ++n) {
-            th[n] = x[(size_t)n * stride + l];
-            v[n] = x[(size_t)(M + n) * stride + l];
+    double *restrict energy = obs + (size_t)(M + 2) * stride;
+    if (co->cubic == CUBIC_INEXTENSIBLE) {
+        for (int l = 0; l < lanes; ++l) {
+            double th[MMAX], v[MMAX];
+            for (int n = 0; n < M; ++n) {
+                th[n] = x[(size_t)n * stride + l];
+                v[n] = x[(size_t)(M + n) * stride + l];
+            }
+            energy[l] = coupled_energy(co, th, v);
         }
-        energy[l] = coupled_energy(co, th, v);
+        return;
+    }
+    /* the stretching forms, lane-vectorised: E2 (+ kappa (theta^T A theta)^2 / 4) */
+    for (int l = 0; l < lanes; ++l)
+        energy[l] = 0.0;
+    for (int n = 0; n < M; ++n) {
+        const double hm = 0.5 * co->mass[n], k = hm * co->rate[n] * co->rate[n];
+        const double *restrict tn = x + (size_t)n * stride, *restrict vn = x + (size_t)(M + n) * stride;
+        for (int l = 0; l < lanes; ++l)
+            energy[l] += hm * vn[l] * vn[l] + k * tn[l] * tn[l];
+    }
+    if (co->cubic != CUBIC_ENERGY)
+        return;
+    const double qk = 0.25 * co->kappa;
+    for (int l = 0; l < lanes; ++l) {
+        double quad = 0.0;
+        for (int n = 0; n < M; ++n)
+            for (int k = 0; k < M; ++k)
+                quad += co->A[n][k] * x[(size_t)n * stride + l] * x[(size_t)k * stride + l];
+        energy[l] += qk * quad * quad;
     }
 }
 

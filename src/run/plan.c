@@ -38,7 +38,11 @@ static int setup_point(const pg_job *job, int p, void *model_params, void *ex_pa
     pp->h = job->units_si ? job->dt * pp->model.time_scale : job->dt;
     pp->substeps = 1;
     if (job->steps_per_period > 0 && pp->model.ref_period > 0.0) {
-        const double wanted = pp->model.ref_period / (double)job->steps_per_period;
+        /* resolve the model's reference period and the excitation's fastest one (a soft
+         * structure under a stiff soil filter is limited by the filter) */
+        double wanted = pp->model.ref_period / (double)job->steps_per_period;
+        if (pp->ex.max_rate > 0.0)
+            wanted = fmin(wanted, 2.0 * M_PI / (pp->ex.max_rate * (double)job->steps_per_period));
         const double k = ceil(pp->h / wanted * (1.0 - 1e-12));
         if (k > 1e9)
             return PG_FAIL(err, PG_EINPUT, "%s: job.steps_per_period = %ld needs %.3g steps per job.dt at "
