@@ -1,9 +1,12 @@
 # C unit tests: one executable per file in unit/.
-foreach(name rng srk_convergence cantilever sweep_and_stats binomial)
+foreach(name rng srk_convergence cantilever sweep_and_stats binomial run_points)
   add_executable(test_${name} unit/test_${name}.c)
   target_link_libraries(test_${name} PRIVATE pagoda_core)
   add_test(NAME unit.${name} COMMAND test_${name})
 endforeach()
+# test_run_points starts MPI as a singleton, which OpenMPI refuses to root without these
+set_tests_properties(unit.run_points PROPERTIES
+  ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
 
 # Python suites run against the built binary with Debian's interpreter (it has h5py,
 # numpy, scipy, pytest; a pyenv python3 on PATH may not).

@@ -129,3 +129,22 @@ def test_inextensible_single_mode_coefficients(tmp_path):
     # curvature 40.44, inertia 4.597 (Crespo da Silva & Glynn 1978; Anderson et al. 1996)
     assert -beta[0] * lam[0] ** 4 / mass[0] == pytest.approx(40.44, abs=0.005)
     assert inertia[0] / mass[0] == pytest.approx(4.597, abs=0.0005)
+
+
+def test_default_job_has_no_diverged_realization(tmp_path):
+    """The quick start's job (SI, timber, energy form, one earthquake for all modes) with
+    fewer realizations: no point loses a realization, and its coefficients are hardening."""
+    import os
+    import subprocess
+    repo = pp.Path(__file__).resolve().parents[2]
+    out = tmp_path / "default.h5"
+    env = dict(os.environ, OMP_NUM_THREADS="2")
+    proc = subprocess.run([str(pp.pagoda_bin()), "run", str(repo / "jobs" / "eb_position_sweep.cfg"),
+                           "-o", str(out), "--quiet", "--set", "job.realizations=24"],
+                          capture_output=True, text=True, env=env, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    assert "warning" not in proc.stderr, proc.stderr
+    with h5py.File(out, "r") as f:
+        assert f["/results/diverged"][...].tolist() == [0] * 45
+        assert np.all(f["/coefficients/beta"][...] < 0)
+        assert f.attrs["time_unit"] in ("s", b"s")
