@@ -32,7 +32,7 @@ typedef struct info_file {
 /* Read a whole dataset (at most 3-D) into a new buffer; dims[0..rank) returned. NULL
  * when it is absent or unreadable. */
 void *pg_info_read_all(hid_t file, const char *name, hid_t memtype, size_t elem, hsize_t *dims, int *rank);
-/* "point 3: model.positions = [0.9], model.mode = 5"; grouping axes only with_grouping. */
+/* "point 3: model.C_d = 5000, excitation.S0 = 0.02"; grouping axes only with_grouping. */
 void pg_info_describe_point(const info_file *f, long p, int with_grouping, char *buf, size_t n);
 /* Points p and q answer the same question: equal in every grouping axis. */
 int pg_info_same_group(const info_file *f, long p, long q);

@@ -129,7 +129,7 @@ static void best_two(const double *v, const long *members, int n, long *best, lo
     }
 }
 
-/* "point 4 (model.positions = [0.5])": the runner-up, without the group's axes. */
+/* "point 4 (model.C_d = 8000)": the runner-up, without the group's axes. */
 static void describe_runner(const info_file *f, long p, char *buf, size_t n)
 {
     char desc[400];

@@ -46,7 +46,7 @@ static const beam_preset presets[] = {
 
 /* What drift and observe need, prepared by setup (m->impl). */
 typedef struct eb_coefficients {
-    int coupled, cubic;
+    int coupled, cubic, energy;
     int M;                    /* modes integrated: 1 in the single-mode form */
     /* single mode */
     double damping;           /* gamma + H */
@@ -84,11 +84,12 @@ typedef struct eb_params {
     double initial[2 * MMAX];
     int n_initial;
     double ov_gamma, ov_H, ov_beta, ov_V, ov_kappa;
+    int energy;                        /* add the observable `energy` */
 } eb_params;
 
 enum { S_FORM, S_CUBIC, S_PRESET, S_MODES, S_MODE, S_POSITIONS, S_N_OUTRIGGERS, S_L, S_M, S_E, S_I,
        S_S, S_GAMMA, S_C_D, S_R, S_INITIAL, S_OV_GAMMA, S_OV_H, S_OV_BETA, S_OV_V, S_OV_KAPPA,
-       S_COUNT };
+       S_ENERGY, S_COUNT };
 
 #define REAL(id, key, field, fl, low, def_, unit_, doc_)                                       \
     [id] = {.name = key, .kind = PG_SET_REAL, .offset = offsetof(eb_params, field), .flags = fl, \
@@ -141,6 +142,9 @@ static const pg_setting eb_settings[S_COUNT] = {
          "single_mode: replaces the computed participation V"),
     REAL(S_OV_KAPPA, "override.kappa", ov_kappa, PG_UNSET, NAN, NAN, "1",
          "coupled: replaces the computed stretching coefficient kappa"),
+    [S_ENERGY] = {.name = "energy", .kind = PG_SET_BOOL, .offset = offsetof(eb_params, energy),
+                  .flags = PG_NOT_SWEPT, .def = 0, .unit = "",
+                  .doc = "add the observable `energy` (mechanical energy; costs about 10 % of single-mode speed)"},
 };
 
 static int eb_check(const void *params, const unsigned char *given, int *bad, char *msg, size_t n)
@@ -231,7 +235,7 @@ static eb_params resolved(const eb_params *p)
     return b;
 }
 
-static void set_observables(pg_model *m, int coupled, int M)
+static void set_observables(pg_model *m, int coupled, int M, int energy)
 {
     const unsigned energy_red = PG_REDUCE_BIT(PG_REDUCE_PEAK) | PG_REDUCE_BIT(PG_REDUCE_FINAL) |
                                 PG_REDUCE_BIT(PG_REDUCE_TIME_MEAN);
@@ -239,8 +243,9 @@ static void set_observables(pg_model *m, int coupled, int M)
         pg_model_set_obs(m, 0, "theta", "1", "modal amplitude q_n/L", PG_REDUCE_DEFAULT);
         pg_model_set_obs(m, 1, "theta_dot", "1/tau", "d theta / d tau, tau = omega_n t", PG_REDUCE_DEFAULT);
         pg_model_set_obs(m, 2, "tip", "m", "tip displacement L X_n(1) theta", PG_REDUCE_DEFAULT);
-        pg_model_set_obs(m, 3, "energy", "m L^3 omega_n^2 M_n",
-                         "mechanical energy of the mode (docs/models.md 3.5)", energy_red);
+        if (energy)
+            pg_model_set_obs(m, 3, "energy", "m L^3 omega_n^2 M_n",
+                             "mechanical energy of the mode (docs/models.md 3.4)", energy_red);
         return;
     }
     for (int n = 0; n < M; ++n) {
@@ -251,8 +256,9 @@ static void set_observables(pg_model *m, int coupled, int M)
     }
     pg_model_set_obs(m, M, "tip", "m", "tip displacement L sum_n X_n(1) theta_n", PG_REDUCE_DEFAULT);
     pg_model_set_obs(m, M + 1, "tip_dot", "m/tau", "tip velocity per unit tau = omega_1 t", PG_REDUCE_DEFAULT);
-    pg_model_set_obs(m, M + 2, "energy", "m L^3 omega_1^2",
-                     "mechanical energy (strong_form: its quadratic part only; docs/models.md 3.5)", energy_red);
+    if (energy)
+        pg_model_set_obs(m, M + 2, "energy", "m L^3 omega_1^2",
+                         "mechanical energy (strong_form: its quadratic part only; docs/models.md 3.5)", energy_red);
 }
 
 /* The symmetrised curvature tensor Gamma = (2/lam_ref^4) sym(C), so V4 = Gamma theta^4 / 4. */
@@ -289,11 +295,13 @@ static int eb_setup(const void *params, pg_model *m, pg_error *err)
     if (!co)
         return err->code;
     m->impl = co;
-    if (pg_model_alloc(m, 2 * M, coupled ? M + 3 : 4, 0, err) || pg_model_alloc_modal(m, M, err))
+    if (pg_model_alloc(m, 2 * M, (coupled ? M + 2 : 3) + (b.energy ? 1 : 0), 0, err) ||
+        pg_model_alloc_modal(m, M, err))
         return err->code;
     m->input = PG_CHANNEL_GROUND_ACCEL;
     m->n_input = 1;
     co->cubic = b.cubic;
+    co->energy = b.energy;
     double lam[MMAX], mass[MMAX], part[MMAX], A[MMAX * MMAX], B[MMAX * MMAX], h[MMAX * MMAX];
     double omega[MMAX], tip[MMAX];
     for (int n = 0; n < M; ++n) {
@@ -363,7 +371,7 @@ static int eb_setup(const void *params, pg_model *m, pg_error *err)
             pg_model_add_scalar(m, "V", V, err) || pg_model_add_scalar(m, "tip_factor", tip[0], err) ||
             pg_model_add_scalar(m, "A", A[0], err) || pg_model_add_scalar(m, "mass", mass[0], err))
             rc = err->code;
-        set_observables(m, 0, 1);
+        set_observables(m, 0, 1, b.energy);
         free(C4);
         free(N4);
         return rc;
@@ -419,7 +427,7 @@ static int eb_setup(const void *params, pg_model *m, pg_error *err)
         pg_model_add_matrix(m, "B", B, M, M, err) || pg_model_add_scalar(m, "gamma", gamma, err) ||
         pg_model_add_scalar(m, "kappa", kap, err) || pg_model_add_vector(m, "tip_factor", tip, M, err))
         return err->code;
-    set_observables(m, 1, M);
+    set_observables(m, 1, M, b.energy);
     return PG_OK;
 }
 
@@ -613,10 +621,12 @@ static void eb_observe(const pg_model *m, const double *x, const double *aux, do
     if (!co->coupled) {
         const double tipf = co->tip, beta = co->beta, bi = co->b_inertia;
         for (int l = 0; l < lanes; ++l) {
+            obs[l] = x[l];
+            obs[stride + l] = x[stride + l];
+            obs[2 * stride + l] = tipf * x[l];
+        }
+        for (int l = 0; co->energy && l < lanes; ++l) {
             const double q = x[l], v = x[stride + l];
-            obs[l] = q;
-            obs[stride + l] = v;
-            obs[2 * stride + l] = tipf * q;
             obs[3 * stride + l] = 0.5 * (1.0 + bi * q * q) * v * v + 0.5 * q * q - 0.25 * beta * q * q * q * q;
         }
         return;
@@ -635,6 +645,8 @@ static void eb_observe(const pg_model *m, const double *x, const double *aux, do
             tipd[l] += f * vn[l];
         }
     }
+    if (!co->energy)
+        return;
     double *restrict energy = obs + (size_t)(M + 2) * stride;
     if (co->cubic == CUBIC_INEXTENSIBLE) {
         for (int l = 0; l < lanes; ++l) {

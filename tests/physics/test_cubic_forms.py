@@ -29,7 +29,7 @@ def conservation_job(name, cubic, initial, modes=2, dt=DT):
     return dict(
         job=dict(name=name, model="eb_outrigger", seed=1, realizations=1, dt=dt, duration=duration,
                  output_every=n_steps // 400, integrator="rk4"),
-        model=dict(form="coupled", modes=modes, cubic=cubic, preset="thesis_table_3_1", C_d=0.0,
+        model=dict(form="coupled", modes=modes, cubic=cubic, preset="thesis_table_3_1", C_d=0.0, energy=True,
                    positions=[0.9], initial=[float(v) for v in initial], override=dict(gamma=0.0)),
         excitation=dict(type="none", units="dimensionless"),
         output=dict(samples=1))
@@ -97,6 +97,7 @@ def test_single_mode_energy_is_conserved(tmp_path, cubic):
                       initial=[theta0, 0.0], beam=dict(gamma=0.0, C_d=0.0),
                       excitation=dict(type="none", units="dimensionless"), output=dict(samples=1))
     job["model"]["cubic"] = cubic
+    job["model"]["energy"] = True
     job["job"]["output_every"] = 2000
     out = pp.run_job(tmp_path, job, f"single_{cubic}")
     with h5py.File(out, "r") as f:
