@@ -106,26 +106,25 @@ def _run_position_sweep(args: argparse.Namespace) -> int:
     return 0
 
 
-def _run_compare(args: argparse.Namespace) -> int:
-    """Draw the configuration comparison and report what was left out."""
-    from .figures import compare_figure, save_figure  # matplotlib only when drawing
+def _draw_whole_file(args: argparse.Namespace, figure_name: str) -> int:
+    """Draw a figure of every point (figures.<figure_name>) and report what was left out."""
+    from . import figures  # matplotlib only when drawing
 
     res, obs = _loaded(args)
-    fig = compare_figure(res, obs)
-    save_figure(fig, args.output)
+    fig = getattr(figures, figure_name)(res, obs)
+    figures.save_figure(fig, args.output)
     _report(args.output, len(fig.axes), [availability(res, obs).message()])
     return 0
+
+
+def _run_compare(args: argparse.Namespace) -> int:
+    """Draw the configuration comparison."""
+    return _draw_whole_file(args, "compare_figure")
 
 
 def _run_modal_share(args: argparse.Namespace) -> int:
     """Draw the modal share of a physical response."""
-    from .figures import modal_share_figure, save_figure  # matplotlib only when drawing
-
-    res, obs = _loaded(args)
-    fig = modal_share_figure(res, obs)
-    save_figure(fig, args.output)
-    _report(args.output, len(fig.axes), [availability(res, obs).message()])
-    return 0
+    return _draw_whole_file(args, "modal_share_figure")
 
 
 def _run_summary(args: argparse.Namespace) -> int:

@@ -70,6 +70,14 @@ void pg_schema_defaults(const pg_schema *schema, void *params)
     }
 }
 
+const void *pg_registry_find(const void *const *types, int n, const char *name)
+{
+    for (int i = 0; i < n; ++i)
+        if (strcmp(((const pg_schema *)types[i])->name, name) == 0)
+            return types[i];
+    return NULL;
+}
+
 int pg_edit_distance(const char *a, const char *b)
 {
     const size_t la = strlen(a), lb = strlen(b);

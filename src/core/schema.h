@@ -72,6 +72,11 @@ int pg_schema_find(const pg_schema *schema, const char *name);
 /* Fill params with every default (REALS: count 0 unless noted by the component). */
 void pg_schema_defaults(const pg_schema *schema, void *params);
 
+/* The type in a registry whose schema is called name, or NULL. A registry is an array of
+ * pointers to type structs whose first member is their pg_schema (models, excitations,
+ * envelopes), so one lookup serves them all. */
+const void *pg_registry_find(const void *const *types, int n, const char *name);
+
 /* Levenshtein distance, for did-you-mean suggestions. */
 int pg_edit_distance(const char *a, const char *b);
 

@@ -92,6 +92,9 @@ static const pg_envelope_type envelope_shinozuka_sato = {
     .value = shinozuka_sato_value,
 };
 
+/* pg_registry_find reads each type through its first member */
+_Static_assert(offsetof(pg_envelope_type, schema) == 0, "the schema must be the first member");
+
 static const pg_envelope_type *const registry[] = {&envelope_none, &envelope_shinozuka_sato};
 
 int pg_envelope_type_count(void)
@@ -106,8 +109,5 @@ const pg_envelope_type *pg_envelope_type_at(int i)
 
 const pg_envelope_type *pg_envelope_type_find(const char *name)
 {
-    for (int i = 0; i < pg_envelope_type_count(); ++i)
-        if (strcmp(registry[i]->schema.name, name) == 0)
-            return registry[i];
-    return NULL;
+    return pg_registry_find((const void *const *)registry, pg_envelope_type_count(), name);
 }

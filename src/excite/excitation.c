@@ -1,3 +1,4 @@
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -6,6 +7,9 @@
 #define PG_EXCITATION(id) extern const pg_excitation_type pg_excitation_##id;
 #include "excite/registry.def"
 #undef PG_EXCITATION
+
+/* pg_registry_find reads each type through its first member */
+_Static_assert(offsetof(pg_excitation_type, schema) == 0, "the schema must be the first member");
 
 static const pg_excitation_type *const registry[] = {
 #define PG_EXCITATION(id) &pg_excitation_##id,
@@ -25,10 +29,7 @@ const pg_excitation_type *pg_excitation_type_at(int i)
 
 const pg_excitation_type *pg_excitation_type_find(const char *name)
 {
-    for (int i = 0; i < pg_excitation_type_count(); ++i)
-        if (strcmp(registry[i]->schema.name, name) == 0)
-            return registry[i];
-    return NULL;
+    return pg_registry_find((const void *const *)registry, pg_excitation_type_count(), name);
 }
 
 int pg_excitation_setup(const pg_excitation_type *type, const void *params,

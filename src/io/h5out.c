@@ -37,11 +37,13 @@ static int attr_string(hid_t loc, const char *name, const char *value, pg_error 
     return PG_OK;
 }
 
-static int attr_long(hid_t loc, const char *name, long long value, pg_error *err)
+/* A scalar attribute of a numeric type (file type ftype, memory type mtype). */
+static int attr_scalar(hid_t loc, const char *name, hid_t ftype, hid_t mtype, const void *value,
+                       pg_error *err)
 {
     hid_t space = H5Screate(H5S_SCALAR);
-    hid_t attr = space < 0 ? -1 : H5Acreate2(loc, name, H5T_NATIVE_LLONG, space, H5P_DEFAULT, H5P_DEFAULT);
-    herr_t w = attr < 0 ? -1 : H5Awrite(attr, H5T_NATIVE_LLONG, &value);
+    hid_t attr = space < 0 ? -1 : H5Acreate2(loc, name, ftype, space, H5P_DEFAULT, H5P_DEFAULT);
+    herr_t w = attr < 0 ? -1 : H5Awrite(attr, mtype, value);
     if (attr >= 0)
         H5Aclose(attr);
     if (space >= 0)
@@ -51,18 +53,14 @@ static int attr_long(hid_t loc, const char *name, long long value, pg_error *err
     return PG_OK;
 }
 
+static int attr_long(hid_t loc, const char *name, long long value, pg_error *err)
+{
+    return attr_scalar(loc, name, H5T_NATIVE_LLONG, H5T_NATIVE_LLONG, &value, err);
+}
+
 static int attr_double(hid_t loc, const char *name, double value, pg_error *err)
 {
-    hid_t space = H5Screate(H5S_SCALAR);
-    hid_t attr = space < 0 ? -1 : H5Acreate2(loc, name, H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT);
-    herr_t w = attr < 0 ? -1 : H5Awrite(attr, H5T_NATIVE_DOUBLE, &value);
-    if (attr >= 0)
-        H5Aclose(attr);
-    if (space >= 0)
-        H5Sclose(space);
-    if (w < 0)
-        return PG_FAIL(err, PG_ERUNTIME, "HDF5: cannot write attribute %s", name);
-    return PG_OK;
+    return attr_scalar(loc, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &value, err);
 }
 
 static int make_group(hid_t loc, const char *name, hid_t *out, pg_error *err)
@@ -596,17 +594,8 @@ int pg_h5_close_run(pg_h5_run *run, int ok, double seconds, MPI_Comm comm, pg_er
     if (PG_MPI(MPI_Bcast(&seconds, 1, MPI_DOUBLE, 0, comm), err) && rc == PG_OK)
         rc = err->code;
     rc = pg_mpi_agree(comm, rc, "the run", err);
-    if (rc == PG_OK) {
-        hid_t space = H5Screate(H5S_SCALAR);
-        hid_t attr = space < 0 ? -1 : H5Acreate2(run->file, "wall_seconds", H5T_IEEE_F64LE, space,
-                                                 H5P_DEFAULT, H5P_DEFAULT);
-        if (attr < 0 || H5Awrite(attr, H5T_NATIVE_DOUBLE, &seconds) < 0)
-            rc = PG_FAIL(err, PG_ERUNTIME, "HDF5: cannot write attribute wall_seconds");
-        if (attr >= 0)
-            H5Aclose(attr);
-        if (space >= 0)
-            H5Sclose(space);
-    }
+    if (rc == PG_OK)
+        rc = attr_double(run->file, "wall_seconds", seconds, err);
     close_file(run, rc, comm, err);
     rc = pg_mpi_agree(comm, rc, "writing the output file", err);
     if (run->rank == 0) {

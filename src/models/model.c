@@ -1,3 +1,4 @@
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -7,6 +8,9 @@
 #define PG_MODEL(id) extern const pg_model_type pg_model_##id;
 #include "models/registry.def"
 #undef PG_MODEL
+
+/* pg_registry_find reads each type through its first member */
+_Static_assert(offsetof(pg_model_type, schema) == 0, "the schema must be the first member");
 
 static const pg_model_type *const registry[] = {
 #define PG_MODEL(id) &pg_model_##id,
@@ -26,10 +30,7 @@ const pg_model_type *pg_model_type_at(int i)
 
 const pg_model_type *pg_model_type_find(const char *name)
 {
-    for (int i = 0; i < pg_model_type_count(); ++i)
-        if (strcmp(registry[i]->schema.name, name) == 0)
-            return registry[i];
-    return NULL;
+    return pg_registry_find((const void *const *)registry, pg_model_type_count(), name);
 }
 
 int pg_model_alloc(pg_model *m, int n_state, int n_obs, int n_aux, pg_error *err)
