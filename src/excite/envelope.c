@@ -92,7 +92,17 @@ static const pg_envelope_type envelope_shinozuka_sato = {
     .value = shinozuka_sato_value,
 };
 
-static const pg_envelope_type *const registry[] = {&envelope_none, &envelope_shinozuka_sato};
+#define PG_ENVELOPE(id) extern const pg_envelope_type pg_envelope_##id;
+#include "excite/envelopes.def"
+#undef PG_ENVELOPE
+
+static const pg_envelope_type *const registry[] = {
+    &envelope_none,
+    &envelope_shinozuka_sato,
+#define PG_ENVELOPE(id) &pg_envelope_##id,
+#include "excite/envelopes.def"
+#undef PG_ENVELOPE
+};
 
 int pg_envelope_type_count(void)
 {
