@@ -92,10 +92,20 @@ static const pg_envelope_type envelope_shinozuka_sato = {
     .value = shinozuka_sato_value,
 };
 
+#define PG_ENVELOPE(id) extern const pg_envelope_type pg_envelope_##id;
+#include "excite/envelopes.def"
+#undef PG_ENVELOPE
+
 /* pg_registry_find reads each type through its first member */
 _Static_assert(offsetof(pg_envelope_type, schema) == 0, "the schema must be the first member");
 
-static const pg_envelope_type *const registry[] = {&envelope_none, &envelope_shinozuka_sato};
+static const pg_envelope_type *const registry[] = {
+    &envelope_none,
+    &envelope_shinozuka_sato,
+#define PG_ENVELOPE(id) &pg_envelope_##id,
+#include "excite/envelopes.def"
+#undef PG_ENVELOPE
+};
 
 int pg_envelope_type_count(void)
 {
