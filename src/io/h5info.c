@@ -181,15 +181,16 @@ static herr_t list_axes(hid_t g, const char *name, const H5L_info_t *linfo, void
     }
     int ok = r >= 1 && (long)d[0] == f->P;
     if (ok && ax->is_text) {
-        char **values = calloc((size_t)f->P, sizeof *values);
+        /* fixed-length strings (h5out.c writes them so): read them in their own size */
+        const size_t width = t >= 0 ? H5Tget_size(t) : 0;
+        char *values = width ? calloc((size_t)f->P, width + 1) : NULL;
         hid_t mem = H5Tcopy(H5T_C_S1);
         ax->text = calloc((size_t)f->P, sizeof *ax->text);
-        ok = values && ax->text && mem >= 0 && H5Tset_size(mem, H5T_VARIABLE) >= 0 &&
-             H5Tset_cset(mem, H5T_CSET_UTF8) >= 0 && H5Dread(ds, mem, H5S_ALL, H5S_ALL, H5P_DEFAULT, values) >= 0;
-        for (long p = 0; ok && p < f->P; ++p) {
-            snprintf(ax->text[p], sizeof ax->text[p], "%s", values[p] ? values[p] : "");
-            H5free_memory(values[p]);
-        }
+        ok = values && ax->text && mem >= 0 && H5Tis_variable_str(t) == 0 && H5Tset_size(mem, width) >= 0 &&
+             H5Tset_cset(mem, H5Tget_cset(t)) >= 0 && H5Tset_strpad(mem, H5Tget_strpad(t)) >= 0 &&
+             H5Dread(ds, mem, H5S_ALL, H5S_ALL, H5P_DEFAULT, values) >= 0;
+        for (long p = 0; ok && p < f->P; ++p)
+            snprintf(ax->text[p], sizeof ax->text[p], "%.*s", (int)width, values + (size_t)p * width);
         if (mem >= 0)
             H5Tclose(mem);
         free(values);

@@ -104,19 +104,24 @@ static int write_rows(hid_t ds, hid_t memtype, hsize_t row, hsize_t n, const voi
     return PG_OK;
 }
 
-/* A dataset of variable-length UTF-8 strings [n], written whole. */
-static int write_strings(hid_t loc, const char *name, const char *const *values, hsize_t n, pg_error *err)
+/* A dataset of fixed-length UTF-8 strings [n] (each `width` bytes, NUL-padded), created
+ * collectively and written by rank 0: Debian's parallel HDF5 cannot write variable-length
+ * data through MPI-IO. */
+static int write_strings(hid_t loc, const char *name, const char *values, size_t width, hsize_t n,
+                         int rank, pg_error *err)
 {
     hid_t type = H5Tcopy(H5T_C_S1);
     H5_TRY(type, err, "H5Tcopy");
-    herr_t t = H5Tset_size(type, H5T_VARIABLE);
+    herr_t t = H5Tset_size(type, width);
+    if (t >= 0)
+        t = H5Tset_strpad(type, H5T_STR_NULLTERM);
     if (t >= 0)
         t = H5Tset_cset(type, H5T_CSET_UTF8);
     hid_t space = t < 0 ? -1 : H5Screate_simple(1, &n, NULL);
     hid_t ds = space < 0 ? -1 : H5Dcreate2(loc, name, type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
     int rc = ds < 0 ? PG_FAIL(err, PG_ERUNTIME, "HDF5: cannot create dataset %s", name) : PG_OK;
     if (ds >= 0) {
-        if (H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values) < 0)
+        if (rank == 0 && H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values) < 0)
             rc = PG_FAIL(err, PG_ERUNTIME, "HDF5: cannot write dataset %s", name);
         H5Dclose(ds);
     }
@@ -198,18 +203,15 @@ static int write_axis(hid_t g, const pg_job *job, int a, int rank, pg_error *err
     hid_t ds = -1;
     int rc = PG_OK;
     if (spec->kind == PG_SET_CHOICE) {
-        const char **names = pg_calloc(P, sizeof *names, err);
-        char (*buf)[64] = names ? pg_calloc((size_t)ax->count, sizeof *buf, err) : NULL;
-        if (!buf) {
-            free(names);
+        enum { WIDTH = 64 };
+        char *names = pg_calloc(P * WIDTH, 1, err);
+        if (!names)
             return PG_ERUNTIME;
+        for (hsize_t p = 0; p < P; ++p) {
+            const int i = pg_job_axis_index(job, (int)p, a);
+            pg_schema_choice_name(spec, (int)ax->values[(size_t)i * ax->width], names + p * WIDTH, WIDTH);
         }
-        for (int i = 0; i < ax->count; ++i)
-            pg_schema_choice_name(spec, (int)ax->values[i], buf[i], sizeof buf[i]);
-        for (hsize_t p = 0; p < P; ++p)
-            names[p] = buf[pg_job_axis_index(job, (int)p, a)];
-        rc = write_strings(g, ax->path, names, P, err); /* collective create, same data everywhere */
-        free(buf);
+        rc = write_strings(g, ax->path, names, WIDTH, P, rank, err);
         free(names);
         if (rc == PG_OK && (ds = H5Dopen2(g, ax->path, H5P_DEFAULT)) < 0)
             rc = PG_FAIL(err, PG_ERUNTIME, "HDF5: cannot reopen %s", ax->path);

@@ -24,8 +24,8 @@ typedef struct pg_block_work {
 int pg_block_work_init(pg_block_work *w, const pg_plan *plan, pg_error *err);
 void pg_block_work_free(pg_block_work *w);
 
-/* Run item (point p, block b) into out (allocated here). Fails with PG_EINTERRUPTED when
- * *w->stop becomes nonzero during the integration. */
+/* Run item (point p, block b) into out (allocated here). Fails (PG_ERUNTIME) when *w->stop
+ * becomes nonzero during the integration. */
 int pg_block_run(const pg_plan *plan, int p, int b, pg_block_work *w, pg_block_stats *out,
                  pg_error *err);
 

@@ -77,10 +77,16 @@ static int same_shape(const pg_job *job, const pg_model *a, const pg_model *b, i
     for (int c = 0; same && c < a->n_coef; ++c)
         same = strcmp(a->coef[c].name, b->coef[c].name) == 0 && a->coef[c].rank == b->coef[c].rank &&
                a->coef[c].dims[0] == b->coef[c].dims[0] && a->coef[c].dims[1] == b->coef[c].dims[1];
-    if (!same)
+    if (!same) {
+        /* name the first axis on which the two points differ */
+        for (int ax = 0; ax < job->n_axes; ++ax)
+            if (pg_job_axis_index(job, 0, ax) != pg_job_axis_index(job, p, ax))
+                return PG_FAIL(err, PG_EINPUT, "%s: %s changes the model's observables or coefficients "
+                               "(design point %d against point 0): run such variants as separate jobs",
+                               job->axes[ax].where, job->axes[ax].path, p);
         return PG_FAIL(err, PG_EINPUT, "%s: sweep: design point %d has other observables or coefficients "
-                       "than point 0 (a swept setting changes the model's form): run such points as "
-                       "separate jobs", job->file, p);
+                       "than point 0: run such points as separate jobs", job->file, p);
+    }
     return PG_OK;
 }
 
@@ -102,12 +108,20 @@ static void accuracy_warning(pg_plan *plan, const pg_job *job)
         return;
     char desc[300];
     pg_job_describe_point(job, at, desc, sizeof desc);
-    const double spp = 2.0 * M_PI / PG_ACCURATE_STEP_RATE;
+    /* with steps_per_period the step follows the period, so only that setting helps */
+    const double spp = job->steps_per_period > 0 ? ceil((double)job->steps_per_period * worst / PG_ACCURATE_STEP_RATE)
+                                                 : ceil(2.0 * M_PI / PG_ACCURATE_STEP_RATE);
+    char advice[160];
+    if (job->steps_per_period > 0)
+        snprintf(advice, sizeof advice, "use job.steps_per_period >= %.0f", spp);
+    else
+        snprintf(advice, sizeof advice, "use job.dt <= %.3g or job.steps_per_period >= %.0f",
+                 job->dt * PG_ACCURATE_STEP_RATE / worst, spp);
     snprintf(plan->warning, sizeof plan->warning,
              "%s: h omega = %.3g in the model's time at design point %d%s%s%s is above %g: the discrete "
-             "response is biased there; use job.dt <= %.3g or job.steps_per_period >= %.0f",
+             "response is biased there; %s",
              job->dt_where, worst, at, desc[0] ? " (" : "", desc, desc[0] ? ")" : "", PG_ACCURATE_STEP_RATE,
-             job->dt * PG_ACCURATE_STEP_RATE / worst, ceil(spp));
+             advice);
 }
 
 /* output.exceedance names observables, which exist only now that the model is set up:
@@ -138,6 +152,54 @@ static int bind_exceedances(pg_plan *plan, const pg_job *job, pg_error *err)
                            "probability", e->where, e->name);
     }
     return PG_OK;
+}
+
+/* The group of point p: its indices along the grouping axes (e.g. the analysed mode). */
+static long group_of(const pg_job *job, int p)
+{
+    long id = 0;
+    for (int a = 0; a < job->n_axes; ++a) {
+        const pg_axis *ax = &job->axes[a];
+        if (job->section[ax->section].schema->settings[ax->setting].flags & PG_GROUPING)
+            id = id * ax->count + pg_job_axis_index(job, p, a);
+    }
+    return id;
+}
+
+/* Points compared with each other (one group) must draw the same noise sample by sample,
+ * which counter-based streams give only on the same step grid: every point of a group
+ * takes the finest substep any of them needs (job.steps_per_period). */
+static int share_substeps(pg_plan *plan, const pg_job *job, pg_error *err)
+{
+    long groups = 1;
+    for (int a = 0; a < job->n_axes; ++a)
+        if (job->section[job->axes[a].section].schema->settings[job->axes[a].setting].flags & PG_GROUPING)
+            groups *= job->axes[a].count;
+    int *finest = pg_calloc((size_t)groups, sizeof *finest, err);
+    if (!finest)
+        return err->code;
+    for (int p = 0; p < plan->n_points; ++p) {
+        const long g = group_of(job, p);
+        if (plan->pt[p].substeps > finest[g])
+            finest[g] = plan->pt[p].substeps;
+    }
+    int rc = PG_OK;
+    for (int p = 0; rc == PG_OK && p < plan->n_points; ++p) {
+        pg_plan_point *pp = &plan->pt[p];
+        const int k = finest[group_of(job, p)];
+        if (k == pp->substeps)
+            continue;
+        pp->h = pp->h * pp->substeps / k;
+        pp->substeps = k;
+        pp->n_steps = job->n_steps * k;
+        pp->output_every = (long)job->output_every * k;
+        pp->dt_job = job->dt / k;
+        if ((double)pp->n_steps >= 4294967295.0)
+            rc = PG_FAIL(err, PG_EINPUT, "%s: design point %d needs %ld steps (job.duration / job.dt x %d "
+                         "substeps); at most 2^32 - 1", job->file, p, pp->n_steps, k);
+    }
+    free(finest);
+    return rc;
 }
 
 int pg_plan_build(pg_plan *plan, const pg_job *job, pg_error *err)
@@ -176,6 +238,8 @@ int pg_plan_build(pg_plan *plan, const pg_job *job, pg_error *err)
 #undef KEEP_MAX
     }
     free(params);
+    if (rc == PG_OK && job->steps_per_period > 0)
+        rc = share_substeps(plan, job, err);
     if (rc != PG_OK) {
         pg_plan_free(plan);
         return rc;

@@ -335,9 +335,10 @@ static void finish(run_state *rs)
         if (rc == PG_OK)
             rc = receive(rs, &st, &err);
         if (rc != PG_OK) {
-            fail(rs, &err);
-            rc = PG_OK; /* keep draining */
-            pg_error_clear(&err);
+            /* a message that cannot be taken in (no memory for it, or MPI failing) would be
+             * probed again forever, and the peers wait for this rank: stop them all */
+            pg_error_print(&err);
+            MPI_Abort(rs->comm, PG_ERUNTIME);
         }
     }
     if (n_req > 0 && PG_MPI(MPI_Waitall(n_req, req, MPI_STATUSES_IGNORE), &err) == PG_OK &&

@@ -32,7 +32,8 @@ typedef struct pg_run_info {
 
 /* Integrate the listed points of the plan (all ranks call it together with the same
  * list). stop, when not NULL, is polled between work items and inside long ones: once it
- * is nonzero no further items are taken and the run fails with PG_EINTERRUPTED. */
+ * is nonzero no further items are taken and the run fails (PG_ERUNTIME: nothing is written;
+ * the resumable exit code 3 arrives with checkpoints). */
 int pg_run_points(const pg_plan *plan, const int *points, int n_points, MPI_Comm comm, int quiet,
                   const volatile sig_atomic_t *stop, const pg_sink *sink, pg_run_info *info,
                   pg_error *err);
