@@ -204,6 +204,8 @@ static int command_check(const cli *c, pg_error *err)
     if (pg_job_load(&job, c->target, c->n_sets, c->sets, err))
         return err->code;
     int rc = pg_plan_build(&plan, &job, err);
+    if (rc == PG_OK && job.warning[0])
+        fprintf(stderr, "pagoda: warning: %s\n", job.warning);
     if (rc == PG_OK && plan.warning[0])
         fprintf(stderr, "pagoda: warning: %s\n", plan.warning);
     if (rc == PG_OK) {
@@ -258,6 +260,8 @@ static int command_run(const cli *c, int rank, int size, pg_error *err)
     else if (!ok && rank != 0)
         rc = PG_FAIL(err, PG_EINPUT, "rank 0 rejected the output path");
     /* after every input check, so that a bad input is still one line */
+    if (rc == PG_OK && rank == 0 && job.warning[0])
+        fprintf(stderr, "pagoda: warning: %s\n", job.warning);
     if (rc == PG_OK && rank == 0 && plan.warning[0])
         fprintf(stderr, "pagoda: warning: %s\n", plan.warning);
     if (rc == PG_OK && !c->quiet && rank == 0)

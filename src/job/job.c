@@ -89,6 +89,14 @@ static int load_job_section(const pg_cfg *c, pg_job *job, pg_error *err)
         return pg_setting_fail(c, config_setting_get_member(g, "duration"), err,
                                "duration/dt = %.3g steps; at most 2^32 - 1", steps);
     job->n_steps = (long)steps;
+    /* the run ends on a step: say so when that is not the duration asked for */
+    if (fabs(steps * job->dt - job->duration) > 1e-9 * job->duration) {
+        char where[320];
+        pg_setting_where(c, config_setting_get_member(g, "duration"), where, sizeof where);
+        snprintf(job->warning, sizeof job->warning,
+                 "%s: %g is not a whole number of steps of job.dt = %g: the run ends at %.10g", where,
+                 job->duration, job->dt, steps * job->dt);
+    }
     if (job->output_every > job->n_steps)
         return pg_setting_fail(c, config_setting_get_member(g, "output_every"), err,
                                "%d is more than the %ld steps of duration/dt", job->output_every,

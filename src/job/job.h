@@ -86,6 +86,7 @@ typedef struct pg_job {
     int n_points;
 
     char *job_text;            /* the job as run, libconfig syntax */
+    char warning[800];         /* about the job as given (printed once), empty when none */
 } pg_job;
 
 /* Read, override (each set[i] is "path=value"), validate, expand. Input errors are

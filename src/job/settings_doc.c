@@ -100,6 +100,18 @@ static void default_text(const pg_setting *s, char *buf, size_t n)
     }
 }
 
+/* A choice list "a|b|c" inside a Markdown table cell: the bars would end the cell. */
+static void markdown_cell(const char *text, char *buf, size_t n)
+{
+    size_t used = 0;
+    for (const char *p = text; *p && used + 3 < n; ++p) {
+        if (*p == '|')
+            buf[used++] = '\\';
+        buf[used++] = *p;
+    }
+    buf[used] = '\0';
+}
+
 static void print_component(FILE *out, const component *c, int markdown)
 {
     char range[200], def[64];
@@ -125,9 +137,12 @@ static void print_component(FILE *out, const component *c, int markdown)
         range_text(s, range, sizeof range);
         default_text(s, def, sizeof def);
         const char *notes = (s->flags & PG_NOT_SWEPT) ? " Cannot be swept." : "";
-        if (markdown)
+        if (markdown) {
+            char cell[400];
+            markdown_cell(range, cell, sizeof cell);
             fprintf(out, "| `%s.%s` | %s | %s | %s | %s | %s.%s |\n", c->group, s->name, kind_name(s),
-                    s->unit && s->unit[0] ? s->unit : "", range, def, s->doc, notes);
+                    s->unit && s->unit[0] ? s->unit : "", cell, def, s->doc, notes);
+        }
         else
             fprintf(out, "  %-22s %-10s %-10s %-22s %-10s %s%s\n", s->name, kind_name(s),
                     s->unit && s->unit[0] ? s->unit : "-", range[0] ? range : "-", def, s->doc, notes);
@@ -176,5 +191,8 @@ int pg_settings_markdown(FILE *out, pg_error *err)
     fprintf(out, "\n## Sections and components\n\n");
     for (int i = 0; i < n; ++i)
         print_component(out, &all[i], 1);
+    fprintf(out, "`output.exceedance` is a group of thresholds, one per observable in its units\n"
+                 "(`exceedance = { tip = 0.5; };`): each gives /results/<obs>/p_exceed, the probability\n"
+                 "that max |obs| exceeds it, with its Wilson interval (docs/job-file.md).\n");
     return PG_OK;
 }
