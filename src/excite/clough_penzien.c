@@ -127,9 +127,7 @@ static int cp_setup(const void *params, const pg_time_map *tm, pg_excitation *ex
         ex->n_noise = 1;
         if (pg_excitation_alloc_entries(ex, 1, err))
             return err->code;
-        ex->entry[0].row = 1; /* v_g, the Kanai-Tajimi filter velocity */
-        ex->entry[0].noise = 0;
-        ex->entry[0].gain = -1.0 * sqrt(2.0 * M_PI * S0);
+        pg_excitation_white_noise(ex, 0, 1, 0, S0); /* into v_g, the Kanai-Tajimi filter velocity */
     }
     return PG_OK;
 }
@@ -166,12 +164,6 @@ static void cp_output(const pg_excitation *ex, double t, double e, const double 
         out[l] = g1 * vg[l] + g0 * xg[l] - f1 * vf[l] - f0 * xf[l];
 }
 
-static void cp_release(pg_excitation *ex)
-{
-    free(ex->impl);
-    ex->impl = NULL;
-}
-
 const pg_excitation_type pg_excitation_clough_penzien = {
     .schema = {.name = "clough_penzien",
                .doc = "Clough-Penzien filtered white noise ground acceleration: Kanai-Tajimi and a high-pass "
@@ -182,5 +174,5 @@ const pg_excitation_type pg_excitation_clough_penzien = {
     .setup = cp_setup,
     .drift = cp_drift,
     .output = cp_output,
-    .release = cp_release,
+    .release = pg_excitation_release_impl,
 };

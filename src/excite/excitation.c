@@ -1,4 +1,5 @@
 #include <stddef.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -63,4 +64,29 @@ int pg_excitation_alloc_entries(pg_excitation *ex, int n, pg_error *err)
         return err->code;
     ex->n_entries = n;
     return PG_OK;
+}
+
+void pg_excitation_white_noise(pg_excitation *ex, int e, int row, int noise, double S0)
+{
+    ex->entry[e].row = row;
+    ex->entry[e].noise = noise;
+    ex->entry[e].gain = -1.0 * sqrt(2.0 * M_PI * S0);
+}
+
+void pg_excitation_filter_drift(double omega, double zeta, const double *x, const double *v, double *dx,
+                                double *dv, int lanes)
+{
+    const double k1 = 2.0 * zeta * omega, k0 = omega * omega;
+    const double *restrict xf = x, *restrict vf = v;
+    double *restrict dxf = dx, *restrict dvf = dv;
+    for (int l = 0; l < lanes; ++l) {
+        dxf[l] = vf[l];
+        dvf[l] = -k1 * vf[l] - k0 * xf[l];
+    }
+}
+
+void pg_excitation_release_impl(pg_excitation *ex)
+{
+    free(ex->impl);
+    ex->impl = NULL;
 }

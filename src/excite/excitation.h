@@ -66,4 +66,14 @@ void pg_excitation_free(pg_excitation *ex);
 /* For setup functions: n noise entries (zeroed). */
 int pg_excitation_alloc_entries(pg_excitation *ex, int n, pg_error *err);
 
+/* Helpers the filtered-white-noise types share. Entry e: a white noise of two-sided PSD S0
+ * (intensity 2 pi S0) drives state row (a filter velocity) through -n, noise source `noise`. */
+void pg_excitation_white_noise(pg_excitation *ex, int e, int row, int noise, double S0);
+/* The unforced Kanai-Tajimi filter x'' + 2 zeta omega x' + omega^2 x = 0 over lanes (the
+ * noise is added by the stepper). */
+void pg_excitation_filter_drift(double omega, double zeta, const double *x, const double *v, double *dx,
+                                double *dv, int lanes);
+/* A release for types whose impl is one allocation. */
+void pg_excitation_release_impl(pg_excitation *ex);
+
 #endif

@@ -54,9 +54,7 @@ static int kt_setup(const void *params, const pg_time_map *tm, pg_excitation *ex
         ex->n_noise = 1;
         if (pg_excitation_alloc_entries(ex, 1, err))
             return err->code;
-        ex->entry[0].row = 1; /* the filter velocity */
-        ex->entry[0].noise = 0;
-        ex->entry[0].gain = -1.0 * sqrt(2.0 * M_PI * S0);
+        pg_excitation_white_noise(ex, 0, 1, 0, S0); /* into the filter velocity */
     }
     return PG_OK;
 }
@@ -66,13 +64,7 @@ static void kt_drift(const pg_excitation *ex, double t, const double *xe, const 
 {
     (void)t; (void)feedback;
     const kt_state *k = ex->impl;
-    const double k1 = 2.0 * k->zeta_g * k->omega_g, k0 = k->omega_g * k->omega_g;
-    const double *restrict xf = xe, *restrict vf = xe + stride;
-    double *restrict dxf = dxe, *restrict dvf = dxe + stride;
-    for (int l = 0; l < lanes; ++l) {
-        dxf[l] = vf[l];
-        dvf[l] = -k1 * vf[l] - k0 * xf[l];
-    }
+    pg_excitation_filter_drift(k->omega_g, k->zeta_g, xe, xe + stride, dxe, dxe + stride, lanes);
 }
 
 static void kt_output(const pg_excitation *ex, double t, double e, const double *xe,
@@ -86,12 +78,6 @@ static void kt_output(const pg_excitation *ex, double t, double e, const double 
         out[l] = c1 * vf[l] + c0 * xf[l];
 }
 
-static void kt_release(pg_excitation *ex)
-{
-    free(ex->impl);
-    ex->impl = NULL;
-}
-
 const pg_excitation_type pg_excitation_kanai_tajimi = {
     .schema = {.name = "kanai_tajimi",
                .doc = "Kanai-Tajimi filtered white noise ground acceleration (thesis Eq. 2.2)",
@@ -101,5 +87,5 @@ const pg_excitation_type pg_excitation_kanai_tajimi = {
     .setup = kt_setup,
     .drift = kt_drift,
     .output = kt_output,
-    .release = kt_release,
+    .release = pg_excitation_release_impl,
 };

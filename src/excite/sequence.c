@@ -124,11 +124,8 @@ static int sequence_setup(const void *params, const pg_time_map *tm, pg_excitati
         ex->n_noise = s->n; /* independent processes: one noise source per sequence */
         if (pg_excitation_alloc_entries(ex, s->n, err))
             return err->code;
-        for (int i = 0; i < s->n; ++i) {
-            ex->entry[i].row = 2 * i + 1;
-            ex->entry[i].noise = i;
-            ex->entry[i].gain = -sqrt(2.0 * M_PI * S0);
-        }
+        for (int i = 0; i < s->n; ++i)
+            pg_excitation_white_noise(ex, i, 2 * i + 1, i, S0);
     }
     return PG_OK;
 }
@@ -138,14 +135,10 @@ static void sequence_drift(const pg_excitation *ex, double t, const double *xe, 
 {
     (void)t; (void)feedback;
     const sequence_state *s = ex->impl;
-    const double k1 = 2.0 * s->zeta_g * s->omega_g, k0 = s->omega_g * s->omega_g;
     for (int i = 0; i < s->n; ++i) {
-        const double *restrict xf = xe + (size_t)(2 * i) * stride, *restrict vf = xf + stride;
-        double *restrict dxf = dxe + (size_t)(2 * i) * stride, *restrict dvf = dxf + stride;
-        for (int l = 0; l < lanes; ++l) {
-            dxf[l] = vf[l];
-            dvf[l] = -k1 * vf[l] - k0 * xf[l];
-        }
+        const double *xf = xe + (size_t)(2 * i) * stride;
+        double *dxf = dxe + (size_t)(2 * i) * stride;
+        pg_excitation_filter_drift(s->omega_g, s->zeta_g, xf, xf + stride, dxf, dxf + stride, lanes);
     }
 }
 
@@ -176,12 +169,6 @@ static void sequence_output(const pg_excitation *ex, double t, double e, const d
     }
 }
 
-static void sequence_release(pg_excitation *ex)
-{
-    free(ex->impl);
-    ex->impl = NULL;
-}
-
 const pg_excitation_type pg_excitation_sequence = {
     .schema = {.name = "sequence",
                .doc = "n Kanai-Tajimi sequences with envelopes e0_i s exp(-alpha_i s), separated by quiet "
@@ -192,5 +179,5 @@ const pg_excitation_type pg_excitation_sequence = {
     .setup = sequence_setup,
     .drift = sequence_drift,
     .output = sequence_output,
-    .release = sequence_release,
+    .release = pg_excitation_release_impl,
 };
