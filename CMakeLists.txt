@@ -69,8 +69,10 @@ add_library(pagoda_core STATIC
   src/run/block.c
   src/run/scheduler.c
   src/run/progress.c
+  src/run/records.c
   src/io/h5out.c
   src/io/h5info.c
+  src/io/h5records.c
   src/io/h5rank.c)
 target_include_directories(pagoda_core PUBLIC src ${HDF5_INCLUDE_DIRS} ${RANDOM123_INCLUDE_DIR})
 target_compile_definitions(pagoda_core PUBLIC

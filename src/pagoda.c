@@ -23,9 +23,11 @@
 
 #include "io/h5info.h"
 #include "io/h5out.h"
+#include "io/h5records.h"
 #include "job/job.h"
 #include "job/settings_doc.h"
 #include "run/plan.h"
+#include "run/records.h"
 #include "run/scheduler.h"
 
 #define MAX_SETS 256
@@ -81,6 +83,11 @@ static void usage(FILE *f, const char *command)
         fprintf(f, "usage: pagoda info OUT.h5\n"
                    "What a result file holds: axes, completeness, diverged realizations, and the\n"
                    "best point per statistic within each group of comparable points.\n");
+    else if (command && strcmp(command, "excitation") == 0)
+        fprintf(f, "usage: pagoda excitation JOB.cfg -o X.h5 [--set key.path=value]...\n"
+                   "Sample records [K][T] of the job's excitation at design point 0 (K = job.realizations,\n"
+                   "the same streams the structure sees), their Welch PSD estimate and the target PSD\n"
+                   "(stationary excitations; the first tenth of each record is skipped).\n");
     else if (command && strcmp(command, "settings") == 0)
         fprintf(f, "usage: pagoda settings [COMPONENT] [--markdown]\n"
                    "Every setting of the job file, or of one model, excitation, envelope or section\n"
@@ -92,6 +99,7 @@ static void usage(FILE *f, const char *command)
                 "       pagoda check JOB.cfg [--set key.path=value]...\n"
                 "       pagoda info OUT.h5\n"
                 "       pagoda settings [COMPONENT] [--markdown]\n"
+                "       pagoda excitation JOB.cfg -o X.h5 [--set key.path=value]...\n"
                 "       pagoda --version | --help | COMMAND --help\n"
                 "Job settings: pagoda settings, docs/settings.md; output layout: docs/hdf5-schema.md.\n"
                 "Run on K ranks with mpirun -n K pagoda run ...; threads per rank from OMP_NUM_THREADS.\n");
@@ -132,8 +140,10 @@ static int parse_cli(int argc, char **argv, cli *c, pg_error *err)
         }
     }
     if (strcmp(c->command, "run") != 0 && strcmp(c->command, "check") != 0 &&
-        strcmp(c->command, "info") != 0 && strcmp(c->command, "settings") != 0)
-        return PG_FAIL(err, PG_EINPUT, "unknown command '%s' (run, check, info or settings)", c->command);
+        strcmp(c->command, "info") != 0 && strcmp(c->command, "settings") != 0 &&
+        strcmp(c->command, "excitation") != 0)
+        return PG_FAIL(err, PG_EINPUT, "unknown command '%s' (run, check, info, settings or excitation)",
+                       c->command);
     if (c->help || strcmp(c->command, "settings") == 0)
         return PG_OK;
     if (!c->target)
@@ -309,6 +319,44 @@ static int command_run(const cli *c, int rank, int size, pg_error *err)
     return rc;
 }
 
+/* Records of the excitation at design point 0 and their PSD. */
+static int command_excitation(const cli *c, pg_error *err)
+{
+    if (!c->output)
+        return PG_FAIL(err, PG_EINPUT, "excitation: give the output file with -o X.h5");
+    pg_job job;
+    pg_plan plan;
+    if (pg_job_load(&job, c->target, c->n_sets, c->sets, err))
+        return err->code;
+    char out[1024];
+    int rc = pg_plan_build(&plan, &job, err);
+    if (rc != PG_OK) {
+        pg_job_free(&job);
+        return rc;
+    }
+    rc = output_path(c, out, sizeof out, err);
+    pg_records rec;
+    if (rc == PG_OK)
+        rc = pg_records_make(&plan, 0, job.realizations, &rec, err);
+    if (rc == PG_OK) {
+        const int skip = job.n_out / 10;
+        int segment = 8;
+        while (segment * 2 <= (job.n_out - skip) / 4 && segment < 1024)
+            segment *= 2;
+        if (job.n_out - skip >= 2 * segment)
+            rc = pg_records_psd(&plan, 0, &rec, segment, skip, err);
+        if (rc == PG_OK)
+            rc = pg_h5_write_records(out, &job, 0, &rec, err);
+        if (rc == PG_OK && !c->quiet)
+            fprintf(stderr, "pagoda: wrote %s: %ld records of %d samples%s\n", out, rec.K, rec.T,
+                    rec.F ? ", their PSD estimate and the target" : " (too short for a PSD estimate)");
+        pg_records_free(&rec);
+    }
+    pg_plan_free(&plan);
+    pg_job_free(&job);
+    return rc;
+}
+
 int main(int argc, char **argv)
 {
     pg_error err;
@@ -330,6 +378,8 @@ int main(int argc, char **argv)
     }
     if (rc == PG_OK && strcmp(c.command, "settings") == 0) {
         rc = c.markdown ? pg_settings_markdown(stdout, &err) : pg_settings_print(stdout, c.target, &err);
+    } else if (rc == PG_OK && strcmp(c.command, "excitation") == 0) {
+        rc = command_excitation(&c, &err);
     } else if (rc == PG_OK && strcmp(c.command, "check") == 0) {
         rc = command_check(&c, &err);
     } else if (rc == PG_OK && strcmp(c.command, "info") == 0) {

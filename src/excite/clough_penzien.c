@@ -79,7 +79,7 @@ static int cp_check(const void *params, const unsigned char *given, int *bad, ch
 }
 
 typedef struct cp_state {
-    double omega_g, zeta_g, omega_f, zeta_f;  /* in the model's time */
+    double omega_g, zeta_g, omega_f, zeta_f, S0;  /* in the model's time and units */
 } cp_state;
 
 static int cp_setup(const void *params, const pg_time_map *tm, pg_excitation *ex, pg_error *err)
@@ -119,6 +119,7 @@ static int cp_setup(const void *params, const pg_time_map *tm, pg_excitation *ex
     k->zeta_g = v[1];
     k->omega_f = omega_f;
     k->zeta_f = v[3];
+    k->S0 = S0;
     ex->n_state = 4;
     ex->output = PG_CHANNEL_GROUND_ACCEL;
     ex->n_output = 1;
@@ -164,6 +165,15 @@ static void cp_output(const pg_excitation *ex, double t, double e, const double 
         out[l] = g1 * vg[l] + g0 * xg[l] - f1 * vf[l] - f0 * xf[l];
 }
 
+/* Eq. 2.3: the Kanai-Tajimi PSD times w^4 / ((wf^2 - w^2)^2 + 4 zf^2 wf^2 w^2) */
+static double cp_psd(const pg_excitation *ex, double w)
+{
+    const cp_state *k = ex->impl;
+    const double wg2 = k->omega_g * k->omega_g, wf2 = k->omega_f * k->omega_f, w2 = w * w;
+    const double cg = 4.0 * k->zeta_g * k->zeta_g * wg2 * w2, cf = 4.0 * k->zeta_f * k->zeta_f * wf2 * w2;
+    return k->S0 * (wg2 * wg2 + cg) / ((wg2 - w2) * (wg2 - w2) + cg) * (w2 * w2) / ((wf2 - w2) * (wf2 - w2) + cf);
+}
+
 const pg_excitation_type pg_excitation_clough_penzien = {
     .schema = {.name = "clough_penzien",
                .doc = "Clough-Penzien filtered white noise ground acceleration: Kanai-Tajimi and a high-pass "
@@ -175,4 +185,5 @@ const pg_excitation_type pg_excitation_clough_penzien = {
     .drift = cp_drift,
     .output = cp_output,
     .release = pg_excitation_release_impl,
+    .psd = cp_psd,
 };

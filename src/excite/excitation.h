@@ -37,6 +37,9 @@ typedef struct pg_excitation_type {
     void (*output)(const pg_excitation *ex, double t, double env, const double *xe,
                    const double *feedback, double *out, int lanes, int stride);
     void (*release)(pg_excitation *ex);
+    /* optional: the two-sided PSD of the stationary output (envelope 1) at angular frequency
+     * omega, both in the model's time and units; NULL for non-stationary types */
+    double (*psd)(const pg_excitation *ex, double omega);
 } pg_excitation_type;
 
 struct pg_excitation {

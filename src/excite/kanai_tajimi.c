@@ -27,7 +27,7 @@ static const pg_setting kt_settings[] = {
 };
 
 typedef struct kt_state {
-    double omega_g, zeta_g;  /* in the model's time */
+    double omega_g, zeta_g, S0;  /* in the model's time and units */
 } kt_state;
 
 static int kt_setup(const void *params, const pg_time_map *tm, pg_excitation *ex, pg_error *err)
@@ -46,6 +46,7 @@ static int kt_setup(const void *params, const pg_time_map *tm, pg_excitation *ex
     }
     k->omega_g = omega_g;
     k->zeta_g = p->zeta_g;
+    k->S0 = S0;
     ex->n_state = 2;
     ex->output = PG_CHANNEL_GROUND_ACCEL;
     ex->n_output = 1;
@@ -78,6 +79,14 @@ static void kt_output(const pg_excitation *ex, double t, double e, const double 
         out[l] = c1 * vf[l] + c0 * xf[l];
 }
 
+/* Eq. 2.2: S0 (wg^4 + 4 zg^2 wg^2 w^2) / ((wg^2 - w^2)^2 + 4 zg^2 wg^2 w^2) */
+static double kt_psd(const pg_excitation *ex, double w)
+{
+    const kt_state *k = ex->impl;
+    const double wg2 = k->omega_g * k->omega_g, c = 4.0 * k->zeta_g * k->zeta_g * wg2 * w * w;
+    return k->S0 * (wg2 * wg2 + c) / ((wg2 - w * w) * (wg2 - w * w) + c);
+}
+
 const pg_excitation_type pg_excitation_kanai_tajimi = {
     .schema = {.name = "kanai_tajimi",
                .doc = "Kanai-Tajimi filtered white noise ground acceleration (thesis Eq. 2.2)",
@@ -88,4 +97,5 @@ const pg_excitation_type pg_excitation_kanai_tajimi = {
     .drift = kt_drift,
     .output = kt_output,
     .release = pg_excitation_release_impl,
+    .psd = kt_psd,
 };

@@ -39,7 +39,8 @@ def test_settings_of_one_component():
 
 
 @pytest.mark.parametrize("args", [["--help"], ["run", "--help"], ["check", "--help"],
-                                  ["info", "--help"], ["settings", "--help"], ["help", "run"]])
+                                  ["info", "--help"], ["settings", "--help"], ["excitation", "--help"],
+                                  ["help", "run"]])
 def test_help(args):
     proc = pagoda(*args)
     assert proc.returncode == 0 and proc.stdout.startswith("usage: pagoda"), proc.stdout + proc.stderr

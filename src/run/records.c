@@ -1,0 +1,139 @@
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_fft_real.h>
+
+#include "core/rng.h"
+#include "run/records.h"
+
+/* The excitation's filter states alone as an SDE: its noise entries are its own rows. */
+static void excitation_drift(const void *ctx, double t, const double *x, double *dx, int lanes, int stride)
+{
+    const pg_excitation *ex = ctx;
+    ex->type->drift(ex, t, x, NULL, dx, lanes, stride);
+}
+
+int pg_records_make(const pg_plan *plan, int p, long K, pg_records *rec, pg_error *err)
+{
+    memset(rec, 0, sizeof *rec);
+    const pg_job *job = plan->job;
+    const pg_plan_point *pp = &plan->pt[p];
+    const pg_excitation *ex = &pp->ex;
+    if (ex->n_feedback > 0)
+        return PG_FAIL(err, PG_EINPUT, "%s: excitation %s reads the structure's motion: it has no records "
+                       "of its own", job->file, ex->type->schema.name);
+    rec->K = K;
+    rec->T = job->n_out;
+    rec->dt = job->dt * job->output_every;
+    rec->values = pg_calloc((size_t)K * (size_t)rec->T, sizeof(double), err);
+    const int stride = plan->stride, n_state = ex->n_state > 0 ? ex->n_state : 1;
+    double *x = rec->values ? pg_calloc((size_t)stride * n_state, sizeof(double), err) : NULL;
+    double *z = x ? pg_calloc((size_t)stride * PG_SRK_MAX_STAGES * (ex->n_noise > 0 ? ex->n_noise : 1),
+                              sizeof(double), err) : NULL;
+    double *out = z ? pg_calloc((size_t)stride, sizeof(double), err) : NULL;
+    pg_srk_work w;
+    int rc = out ? pg_srk_work_init(&w, n_state, stride, err) : PG_ERUNTIME;
+    if (rc != PG_OK) {
+        free(x); free(z); free(out);
+        pg_records_free(rec);
+        return rc;
+    }
+    const pg_sde sde = {.n_state = ex->n_state, .n_noise = ex->n_noise, .drift = excitation_drift,
+                        .ctx = ex, .n_entries = ex->n_entries, .entry = ex->entry};
+    const int n_z = pg_srk_normals_per_step(plan->table, &sde);
+    /* the structure's unit back to the job's: SI accelerations in m/s^2 */
+    const double unit = job->units_si ? pp->model.accel_unit : 1.0;
+    pg_rng rng;
+    pg_rng_init(&rng, job->seed, job->common_random_numbers ? 0u : (uint32_t)p + 1u);
+    for (long r0 = 0; r0 < K; r0 += job->block) {
+        const int lanes = (int)(K - r0 < job->block ? K - r0 : job->block);
+        memset(x, 0, (size_t)stride * n_state * sizeof(double));
+        for (long step = 0; step <= pp->n_steps; ++step) {
+            if (step % pp->output_every == 0) {
+                const double t = (double)step * pp->h;
+                ex->type->output(ex, t, pg_envelope_value(&ex->envelope, t), x, NULL, out, lanes, stride);
+                const long i = step / pp->output_every;
+                for (int l = 0; l < lanes; ++l)
+                    rec->values[(size_t)(r0 + l) * rec->T + i] = unit * out[l];
+            }
+            if (step == pp->n_steps)
+                break;
+            if (n_z > 0)
+                pg_rng_normals(&rng, (uint32_t)step, (uint32_t)r0, lanes, n_z, stride, z);
+            pg_srk_step(plan->table, &sde, (double)step * pp->h, pp->h, x, z, &w, lanes);
+        }
+    }
+    pg_srk_work_free(&w);
+    free(x); free(z); free(out);
+    return PG_OK;
+}
+
+int pg_records_psd(const pg_plan *plan, int p, pg_records *rec, int segment, int skip, pg_error *err)
+{
+    const pg_job *job = plan->job;
+    const pg_plan_point *pp = &plan->pt[p];
+    if (segment < 8 || (segment & (segment - 1)) != 0 || skip < 0 || skip + segment > rec->T)
+        return PG_FAIL(err, PG_EINPUT, "%s: a PSD estimate needs records of at least %d samples after the "
+                       "%d skipped (job.duration / (job.dt x output_every) is %d)", job->file, segment, skip,
+                       rec->T);
+    rec->segment = segment;
+    rec->skip = skip;
+    rec->F = segment / 2 + 1;
+    rec->omega = pg_calloc((size_t)rec->F, sizeof(double), err);
+    rec->estimate = rec->omega ? pg_calloc((size_t)rec->F, sizeof(double), err) : NULL;
+    rec->target = rec->estimate ? pg_calloc((size_t)rec->F, sizeof(double), err) : NULL;
+    double *win = rec->target ? pg_calloc((size_t)segment, sizeof(double), err) : NULL;
+    double *buf = win ? pg_calloc((size_t)segment, sizeof(double), err) : NULL;
+    if (!buf) {
+        free(win);
+        return PG_ERUNTIME;
+    }
+    double wsum = 0.0;
+    for (int n = 0; n < segment; ++n) {
+        win[n] = 0.5 - 0.5 * cos(2.0 * M_PI * n / segment); /* periodic Hann */
+        wsum += win[n] * win[n];
+    }
+    gsl_error_handler_t *old = gsl_set_error_handler_off();
+    long n_seg = 0;
+    int rc = PG_OK;
+    for (long r = 0; rc == PG_OK && r < rec->K; ++r)
+        for (int s0 = skip; rc == PG_OK && s0 + segment <= rec->T; s0 += segment / 2) {
+            const double *y = rec->values + (size_t)r * rec->T + s0;
+            for (int n = 0; n < segment; ++n)
+                buf[n] = win[n] * y[n];
+            if (gsl_fft_real_radix2_transform(buf, 1, (size_t)segment) != GSL_SUCCESS) {
+                rc = PG_FAIL(err, PG_ERUNTIME, "GSL FFT failed");
+                break;
+            }
+            /* halfcomplex: buf[k] real, buf[segment - k] imaginary part */
+            for (int k = 0; k < rec->F; ++k) {
+                const double re = buf[k], im = (k == 0 || k == segment / 2) ? 0.0 : buf[segment - k];
+                rec->estimate[k] += re * re + im * im;
+            }
+            ++n_seg;
+        }
+    gsl_set_error_handler(old);
+    /* two-sided: E|X_k|^2 = (2 pi / dt) S(w_k) sum w^2, so S = dt |X|^2 / (2 pi sum w^2) */
+    const double ts = job->units_si ? pp->model.time_scale : 1.0;
+    const double u = job->units_si ? pp->model.accel_unit : 1.0;
+    for (int k = 0; k < rec->F; ++k) {
+        rec->omega[k] = 2.0 * M_PI * k / (segment * rec->dt);
+        rec->estimate[k] *= rec->dt / (2.0 * M_PI * wsum * (double)(n_seg > 0 ? n_seg : 1));
+        /* the type's PSD is in the model's time and units: S_job(w) = S_model(w/ts) u^2 / ts */
+        rec->target[k] = pp->ex.type->psd ? pp->ex.type->psd(&pp->ex, rec->omega[k] / ts) * u * u / ts : NAN;
+    }
+    free(win);
+    free(buf);
+    return rc;
+}
+
+void pg_records_free(pg_records *rec)
+{
+    free(rec->values);
+    free(rec->omega);
+    free(rec->estimate);
+    free(rec->target);
+    memset(rec, 0, sizeof *rec);
+}

@@ -1,0 +1,29 @@
+/* The excitation of one design point on its own: K sample records at the job's output
+ * times, drawn from the streams the structure sees at that point (the same realizations,
+ * common random numbers), and their Welch PSD estimate next to the type's target PSD. */
+#ifndef PG_RECORDS_H
+#define PG_RECORDS_H
+
+#include "run/plan.h"
+
+typedef struct pg_records {
+    long K;            /* records */
+    int T;             /* output times */
+    double dt;         /* spacing of the records in the job's time unit */
+    double *values;    /* [K][T], in the job's units (SI: m/s^2) */
+    int segment;       /* Welch segment length (samples), 0 when no estimate was made */
+    int skip;          /* samples left out at the start (the filters start at rest) */
+    int F;             /* frequencies 0 .. pi/dt */
+    double *omega;     /* [F], rad per job time unit */
+    double *estimate;  /* [F], two-sided PSD estimate */
+    double *target;    /* [F], the type's PSD, or NaN when it has none (non-stationary) */
+} pg_records;
+
+/* Records of point p for realizations 0 .. K-1. */
+int pg_records_make(const pg_plan *plan, int p, long K, pg_records *rec, pg_error *err);
+/* Welch: Hann-windowed segments of `segment` samples (a power of two), 50 % overlap, after
+ * `skip` samples, averaged over every record (GSL radix-2 FFT); target from the type. */
+int pg_records_psd(const pg_plan *plan, int p, pg_records *rec, int segment, int skip, pg_error *err);
+void pg_records_free(pg_records *rec);
+
+#endif

@@ -1,0 +1,117 @@
+"""`pagoda excitation`: records of a job's excitation drawn from the streams the structure
+sees, their Welch PSD estimate and the type's target PSD (thesis Eqs. 2.2, 2.3, 2.8).
+
+* Kanai-Tajimi and Clough-Penzien (medium soil), stationary, SI: the estimated PSD matches
+  what a Welch estimate of the target must give -- the target as sampled (the records are
+  samples every dt: sum_k S(w + 2 pi k / dt)) seen through the Hann window's kernel
+  (E[S_est(w)] = integral of S_sampled(v) |W(w - v)|^2 dv, normalised; it matters where S
+  changes within a bin, at the Clough-Penzien high-pass corner) -- in every frequency bin of
+  the band that carries 99 % of the variance within
+  4.5 standard errors of a Welch estimate (Hann, 50 % overlap: relative variance
+  1.06 / (records x segments)); the ensemble variance at one time matches the integral of
+  the target PSD within 4 SE. A PSD off by 10 % fails both (checked on the estimate).
+* Multi-sequence: the records are exactly zero in the quiet interval, and the two
+  sequences are uncorrelated (within 4/sqrt(K)) while one sequence is correlated with
+  itself 0.02 s later."""
+import math
+import os
+import subprocess
+
+import h5py
+import numpy as np
+import pytest
+from scipy import integrate
+
+import pagoda_physics as pp
+
+KT = dict(type="kanai_tajimi", units="SI", S0=0.02, omega_g=3 * math.pi, zeta_g=0.4)
+CP = dict(type="clough_penzien", units="SI", S0=0.02, soil="medium")
+
+
+def records(tmp_path, name, excitation, realizations, dt, duration):
+    job = dict(job=dict(name=name, model="sdof", seed=11, realizations=realizations, dt=dt, duration=duration),
+               model=dict(omega=2 * math.pi, zeta=0.05), excitation=excitation)
+    cfg = tmp_path / f"{name}.cfg"
+    out = tmp_path / f"{name}.h5"
+    cfg.write_text(pp.job_text(job))
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    proc = subprocess.run([str(pp.pagoda_bin()), "excitation", str(cfg), "-o", str(out), "--quiet"],
+                          capture_output=True, text=True, env=env, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    return h5py.File(out, "r")
+
+
+def welch_expectation(psd, w, dt, seg, lobe=8, fine=16):
+    """E of the Hann-window Welch estimate at the bins w: the sampled PSD (folded at the
+    Nyquist frequency) convolved with |W|^2 over +-lobe bins (beyond, the Hann kernel
+    holds < 1e-6 of its weight)."""
+    n = np.arange(seg)
+    win = 0.5 - 0.5 * np.cos(2 * np.pi * n / seg)
+    N = seg * fine
+    W2 = np.abs(np.fft.fft(win, N)) ** 2                     # at offsets 2 pi j / (N dt)
+    j = np.arange(-lobe * fine, lobe * fine + 1)
+    kernel = W2[j % N]
+    delta = 2 * np.pi * j / (N * dt)
+    nu = w[:, None] - delta[None, :]
+    sampled = sum(psd(np.abs(nu + 2 * np.pi * k / dt)) for k in range(-60, 61))
+    # E|X|^2 = int S |W|^2 dv, S_est = dt |X|^2 / (2 pi sum w^2)
+    return (sampled * kernel).sum(axis=1) * (2 * np.pi / (N * dt)) * dt / (2 * np.pi * np.sum(win ** 2))
+
+
+def psd_kt(w, S0=0.02, wg=3 * math.pi, zg=0.4):
+    c = 4 * zg ** 2 * wg ** 2 * w ** 2
+    return S0 * (wg ** 4 + c) / ((wg ** 2 - w ** 2) ** 2 + c)
+
+
+def psd_cp(w):
+    wf, zf = 1.0, 0.6                       # Table 2.1, medium soil
+    return psd_kt(w, wg=10.0, zg=0.4) * w ** 4 / ((wf ** 2 - w ** 2) ** 2 + 4 * zf ** 2 * wf ** 2 * w ** 2)
+
+
+@pytest.mark.parametrize("name, excitation, psd", [("kt", KT, psd_kt), ("cp", CP, psd_cp)])
+def test_psd_and_variance_match_the_definition(tmp_path, name, excitation, psd):
+    f = records(tmp_path, f"{name}_psd", excitation, 200, 0.005, 40.0)
+    w, est, target = (f["psd/" + k][...] for k in ("omega", "estimate", "target"))
+    seg, skip = int(f["psd"].attrs["segment"]), int(f["psd"].attrs["skip"])
+    T = f["records"].shape[1]
+    n_seg = 200 * len(range(skip, T - seg + 1, seg // 2))
+    np.testing.assert_allclose(target, psd(w), rtol=1e-10)        # the engine's target is Eq. 2.x
+    # the band holding 99 % of the variance, from the target itself
+    total = integrate.quad(psd, 0, np.inf, limit=400)[0]
+    band = np.array([integrate.quad(psd, 0, x, limit=400)[0] < 0.99 * total for x in w]) & (w > 0)
+    dt = 0.005
+    sampled = welch_expectation(psd, w, dt, seg)
+    z = (est[band] - sampled[band]) / (sampled[band] * math.sqrt(1.06 / n_seg))
+    print(f"{name}: {band.sum()} bins up to {w[band].max():.0f} rad/s, max |z| = {np.abs(z).max():.2f}, "
+          f"mean ratio {np.mean(est[band] / sampled[band]):.4f} (to the continuous target "
+          f"{np.mean(est[band] / target[band]):.4f})")
+    assert np.abs(z).max() < 4.5
+    wrong = (est[band] - 1.1 * sampled[band]) / (1.1 * sampled[band] * math.sqrt(1.06 / n_seg))
+    assert np.abs(wrong).max() > 4.5, "a 10 % wrong PSD must fail the same check"
+    f.close()
+    # variance at one time over many records against the integral of the PSD (Gaussian: SE sqrt(2) var/sqrt(K))
+    K = 4000
+    g = records(tmp_path, f"{name}_var", excitation, K, 0.005, 5.0)
+    a = g["records"][:, -1]
+    var = 2 * total
+    zv = (np.mean(a ** 2) - var) / (math.sqrt(2) * var / math.sqrt(K))
+    print(f"{name}: variance {np.mean(a ** 2):.5f} against the integral {var:.5f}, z = {zv:+.2f}")
+    assert abs(zv) < 4
+    g.close()
+
+
+def test_sequences_are_zero_between_and_uncorrelated(tmp_path):
+    K = 2000
+    f = records(tmp_path, "seq", dict(type="sequence", units="SI"), K, 0.01, 90.0)
+    t, a = f["time"][...], f["records"][...]
+    assert np.isnan(f["psd/target"][...]).all(), "a non-stationary excitation has no target PSD"
+    quiet = (t > 25.0 + 1e-9) & (t < 65.0 - 1e-9)
+    assert quiet.sum() > 3000 and np.all(a[:, quiet] == 0.0), "the quiet interval must be exactly zero"
+    assert np.all(a[:, t > 85.0 + 1e-9] == 0.0)
+    i1, i2 = int(np.argmin(abs(t - 4.0))), int(np.argmin(abs(t - 68.0)))
+    r = np.corrcoef(a[:, i1], a[:, i2])[0, 1]
+    r_near = np.corrcoef(a[:, i1], a[:, i1 + 2])[0, 1]
+    print(f"corr a(4 s), a(68 s) = {r:+.4f} (4/sqrt(K) = {4 / math.sqrt(K):.4f}); a(4 s), a(4.02 s) = {r_near:+.3f}")
+    assert abs(r) < 4 / math.sqrt(K)
+    assert abs(r_near) > 0.5
+    f.close()
