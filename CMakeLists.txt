@@ -70,6 +70,7 @@ add_library(pagoda_core STATIC
   src/run/scheduler.c
   src/run/progress.c
   src/run/records.c
+  src/io/h5attr.c
   src/io/h5out.c
   src/io/h5info.c
   src/io/h5records.c

@@ -8,6 +8,7 @@
 #include <hdf5.h>
 
 #include "core/binomial.h"
+#include "io/h5attr.h"
 #include "io/h5out.h"
 
 #define H5_TRY(expr, err, what)                                                      \
@@ -15,53 +16,6 @@
         if ((expr) < 0)                                                              \
             return PG_FAIL((err), PG_ERUNTIME, "HDF5: %s failed", (what));           \
     } while (0)
-
-/* Variable-length UTF-8, so that h5py hands back str. Every rank writes the same value. */
-static int attr_string(hid_t loc, const char *name, const char *value, pg_error *err)
-{
-    hid_t type = H5Tcopy(H5T_C_S1);
-    H5_TRY(type, err, "H5Tcopy");
-    herr_t t = H5Tset_size(type, H5T_VARIABLE);
-    if (t >= 0)
-        t = H5Tset_cset(type, H5T_CSET_UTF8);
-    hid_t space = t < 0 ? -1 : H5Screate(H5S_SCALAR);
-    hid_t attr = space < 0 ? -1 : H5Acreate2(loc, name, type, space, H5P_DEFAULT, H5P_DEFAULT);
-    herr_t w = attr < 0 ? -1 : H5Awrite(attr, type, &value);
-    if (attr >= 0)
-        H5Aclose(attr);
-    if (space >= 0)
-        H5Sclose(space);
-    H5Tclose(type);
-    if (w < 0)
-        return PG_FAIL(err, PG_ERUNTIME, "HDF5: cannot write attribute %s", name);
-    return PG_OK;
-}
-
-/* A scalar attribute of a numeric type (file type ftype, memory type mtype). */
-static int attr_scalar(hid_t loc, const char *name, hid_t ftype, hid_t mtype, const void *value,
-                       pg_error *err)
-{
-    hid_t space = H5Screate(H5S_SCALAR);
-    hid_t attr = space < 0 ? -1 : H5Acreate2(loc, name, ftype, space, H5P_DEFAULT, H5P_DEFAULT);
-    herr_t w = attr < 0 ? -1 : H5Awrite(attr, mtype, value);
-    if (attr >= 0)
-        H5Aclose(attr);
-    if (space >= 0)
-        H5Sclose(space);
-    if (w < 0)
-        return PG_FAIL(err, PG_ERUNTIME, "HDF5: cannot write attribute %s", name);
-    return PG_OK;
-}
-
-static int attr_long(hid_t loc, const char *name, long long value, pg_error *err)
-{
-    return attr_scalar(loc, name, H5T_NATIVE_LLONG, H5T_NATIVE_LLONG, &value, err);
-}
-
-static int attr_double(hid_t loc, const char *name, double value, pg_error *err)
-{
-    return attr_scalar(loc, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &value, err);
-}
 
 static int make_group(hid_t loc, const char *name, hid_t *out, pg_error *err)
 {
@@ -170,21 +124,21 @@ static int write_root_attributes(hid_t file, const pg_job *job, int size, int th
     /* every rank must write the same value: rank 0's timestamp is broadcast */
     if (PG_MPI(MPI_Bcast(stamp, sizeof stamp, MPI_CHAR, 0, comm), err))
         return err->code;
-    if (attr_long(file, "schema_version", PG_SCHEMA_VERSION, err) ||
-        attr_string(file, "pagoda_version", PAGODA_VERSION, err) ||
-        attr_string(file, "git_commit", PAGODA_GIT_COMMIT, err) ||
-        attr_string(file, "created_utc", stamp, err) ||
-        attr_string(file, "job_text", job->job_text, err) ||
-        attr_string(file, "job_file", job->file, err) ||
-        attr_string(file, "job_name", job->name, err) ||
-        attr_long(file, "seed", (long long)job->seed, err) ||
-        attr_string(file, "model", job->model, err) ||
-        attr_string(file, "excitation", job->excitation_type->schema.name, err) ||
-        attr_string(file, "integrator", job->integrator, err) ||
-        attr_long(file, "realizations", job->realizations, err) ||
-        attr_string(file, "time_unit", job->units_si ? "s" : "tau", err) ||
-        attr_long(file, "ranks", size, err) ||
-        attr_long(file, "threads", threads, err))
+    if (pg_h5_attr_long(file, "schema_version", PG_SCHEMA_VERSION, err) ||
+        pg_h5_attr_string(file, "pagoda_version", PAGODA_VERSION, err) ||
+        pg_h5_attr_string(file, "git_commit", PAGODA_GIT_COMMIT, err) ||
+        pg_h5_attr_string(file, "created_utc", stamp, err) ||
+        pg_h5_attr_string(file, "job_text", job->job_text, err) ||
+        pg_h5_attr_string(file, "job_file", job->file, err) ||
+        pg_h5_attr_string(file, "job_name", job->name, err) ||
+        pg_h5_attr_long(file, "seed", (long long)job->seed, err) ||
+        pg_h5_attr_string(file, "model", job->model, err) ||
+        pg_h5_attr_string(file, "excitation", job->excitation_type->schema.name, err) ||
+        pg_h5_attr_string(file, "integrator", job->integrator, err) ||
+        pg_h5_attr_long(file, "realizations", job->realizations, err) ||
+        pg_h5_attr_string(file, "time_unit", job->units_si ? "s" : "tau", err) ||
+        pg_h5_attr_long(file, "ranks", size, err) ||
+        pg_h5_attr_long(file, "threads", threads, err))
         return err->code;
     return PG_OK;
 }
@@ -240,10 +194,10 @@ static int write_axis(hid_t g, const pg_job *job, int a, int rank, pg_error *err
             free(buf);
         }
     }
-    if (rc == PG_OK && (attr_string(ds, "units", spec->unit ? spec->unit : "", err) ||
-                        attr_string(ds, "doc", spec->doc ? spec->doc : "", err) ||
-                        attr_long(ds, "grouping", (spec->flags & PG_GROUPING) != 0, err) ||
-                        attr_long(ds, "axis_index", a, err)))
+    if (rc == PG_OK && (pg_h5_attr_string(ds, "units", spec->unit ? spec->unit : "", err) ||
+                        pg_h5_attr_string(ds, "doc", spec->doc ? spec->doc : "", err) ||
+                        pg_h5_attr_long(ds, "grouping", (spec->flags & PG_GROUPING) != 0, err) ||
+                        pg_h5_attr_long(ds, "axis_index", a, err)))
         rc = err->code;
     if (ds >= 0)
         H5Dclose(ds);
@@ -258,7 +212,7 @@ static int write_grid_and_design(pg_h5_run *run, pg_error *err)
     hid_t ds_time = -1, g_design = -1, g_coef = -1;
     hsize_t dims[3] = {T, 0, 0};
     if (make_dataset(run->file, "time", H5T_IEEE_F64LE, 1, dims, &ds_time, err) ||
-        attr_string(ds_time, "units", job->units_si ? "s" : "tau", err) ||
+        pg_h5_attr_string(ds_time, "units", job->units_si ? "s" : "tau", err) ||
         make_group(run->file, "design", &g_design, err))
         return err->code;
     dims[0] = P;
@@ -315,8 +269,8 @@ static int make_proportion(hid_t g, const char *name, const hsize_t *dims, propo
     if (make_dataset(g, name, H5T_IEEE_F64LE, 1, dims, &out->value, err) ||
         make_dataset(g, lo, H5T_IEEE_F64LE, 1, dims, &out->lo, err) ||
         make_dataset(g, hi, H5T_IEEE_F64LE, 1, dims, &out->hi, err) ||
-        attr_string(out->lo, "doc", "lower end of the 95 % Wilson score interval (z = 1.959964)", err) ||
-        attr_string(out->hi, "doc", "upper end of the 95 % Wilson score interval (z = 1.959964)", err))
+        pg_h5_attr_string(out->lo, "doc", "lower end of the 95 % Wilson score interval (z = 1.959964)", err) ||
+        pg_h5_attr_string(out->hi, "doc", "upper end of the 95 % Wilson score interval (z = 1.959964)", err))
         return err->code;
     return PG_OK;
 }
@@ -357,8 +311,8 @@ static int create_results(pg_h5_run *run, pg_error *err)
         obs_datasets *d = &run->obs[k];
         hsize_t dt[2] = {P, T};
         if (make_group(g_res, m0->obs[k].name, &groups[k], err) ||
-            attr_string(groups[k], "units", m0->obs[k].units, err) ||
-            attr_string(groups[k], "description", m0->obs[k].description, err) ||
+            pg_h5_attr_string(groups[k], "units", m0->obs[k].units, err) ||
+            pg_h5_attr_string(groups[k], "description", m0->obs[k].description, err) ||
             make_dataset(groups[k], "peak_rms", H5T_IEEE_F64LE, 1, dims, &d->peak_rms, err) ||
             make_dataset(groups[k], "t_peak_rms", H5T_IEEE_F64LE, 1, dims, &d->t_peak_rms, err) ||
             make_dataset(groups[k], "rms", H5T_IEEE_F64LE, 2, dt, &d->rms, err) ||
@@ -367,8 +321,8 @@ static int create_results(pg_h5_run *run, pg_error *err)
         for (int i = 0; rc == PG_OK && i < job->n_exceed; ++i)
             if (lay->field_obs[plan->exceed_field[i]] == k &&
                 (make_proportion(groups[k], "p_exceed", dims, &d->p_exceed, err) ||
-                 attr_double(d->p_exceed.value, "threshold", job->exceed[i].threshold, err) ||
-                 attr_string(d->p_exceed.value, "doc", "P(max_t |y| > threshold) over all realizations, a "
+                 pg_h5_attr_double(d->p_exceed.value, "threshold", job->exceed[i].threshold, err) ||
+                 pg_h5_attr_string(d->p_exceed.value, "doc", "P(max_t |y| > threshold) over all realizations, a "
                              "diverged one counted as exceeding", err)))
                 rc = err->code;
         if (rc == PG_OK && job->samples > 0) {
@@ -384,14 +338,14 @@ static int create_results(pg_h5_run *run, pg_error *err)
         hsize_t dr[2] = {P, R};
         snprintf(name, sizeof name, "mean_%s", info->name);
         if (make_dataset(g, name, H5T_IEEE_F64LE, 1, dims, &d->mean, err) ||
-            attr_string(d->mean, "doc", info->doc, err))
+            pg_h5_attr_string(d->mean, "doc", info->doc, err))
             rc = err->code;
         snprintf(name, sizeof name, "mean_%s_se", info->name);
         if (rc == PG_OK && make_dataset(g, name, H5T_IEEE_F64LE, 1, dims, &d->mean_se, err))
             rc = err->code;
         if (rc == PG_OK && job->per_realization &&
             (make_dataset(g, info->name, H5T_IEEE_F64LE, 2, dr, &d->values, err) ||
-             attr_string(d->values, "doc", info->doc, err)))
+             pg_h5_attr_string(d->values, "doc", info->doc, err)))
             rc = err->code;
     }
     for (int k = 0; k < plan->n_obs; ++k)
@@ -597,7 +551,7 @@ int pg_h5_close_run(pg_h5_run *run, int ok, double seconds, MPI_Comm comm, pg_er
         rc = err->code;
     rc = pg_mpi_agree(comm, rc, "the run", err);
     if (rc == PG_OK)
-        rc = attr_double(run->file, "wall_seconds", seconds, err);
+        rc = pg_h5_attr_double(run->file, "wall_seconds", seconds, err);
     close_file(run, rc, comm, err);
     rc = pg_mpi_agree(comm, rc, "writing the output file", err);
     if (run->rank == 0) {

@@ -5,6 +5,7 @@
 
 #include <hdf5.h>
 
+#include "io/h5attr.h"
 #include "io/h5records.h"
 
 static int dataset(hid_t loc, const char *name, int rank, const hsize_t *dims, const double *data, pg_error *err)
@@ -17,36 +18,6 @@ static int dataset(hid_t loc, const char *name, int rank, const hsize_t *dims, c
     if (space >= 0)
         H5Sclose(space);
     return w < 0 ? PG_FAIL(err, PG_ERUNTIME, "HDF5: cannot write %s", name) : PG_OK;
-}
-
-static int attribute(hid_t loc, const char *name, const char *value, pg_error *err)
-{
-    hid_t type = H5Tcopy(H5T_C_S1);
-    herr_t t = type < 0 ? -1 : H5Tset_size(type, H5T_VARIABLE);
-    if (t >= 0)
-        t = H5Tset_cset(type, H5T_CSET_UTF8);
-    hid_t space = t < 0 ? -1 : H5Screate(H5S_SCALAR);
-    hid_t a = space < 0 ? -1 : H5Acreate2(loc, name, type, space, H5P_DEFAULT, H5P_DEFAULT);
-    herr_t w = a < 0 ? -1 : H5Awrite(a, type, &value);
-    if (a >= 0)
-        H5Aclose(a);
-    if (space >= 0)
-        H5Sclose(space);
-    if (type >= 0)
-        H5Tclose(type);
-    return w < 0 ? PG_FAIL(err, PG_ERUNTIME, "HDF5: cannot write attribute %s", name) : PG_OK;
-}
-
-static int number(hid_t loc, const char *name, double value, pg_error *err)
-{
-    hid_t space = H5Screate(H5S_SCALAR);
-    hid_t a = space < 0 ? -1 : H5Acreate2(loc, name, H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT);
-    herr_t w = a < 0 ? -1 : H5Awrite(a, H5T_NATIVE_DOUBLE, &value);
-    if (a >= 0)
-        H5Aclose(a);
-    if (space >= 0)
-        H5Sclose(space);
-    return w < 0 ? PG_FAIL(err, PG_ERUNTIME, "HDF5: cannot write attribute %s", name) : PG_OK;
 }
 
 int pg_h5_write_records(const char *path, const pg_job *job, int point, const pg_records *rec,
@@ -65,13 +36,13 @@ int pg_h5_write_records(const char *path, const pg_job *job, int point, const pg
         time[i] = (double)i * rec->dt;
     const hsize_t dims[2] = {K, T};
     if (rc == PG_OK)
-        rc = attribute(file, "excitation", job->excitation_type->schema.name, err);
+        rc = pg_h5_attr_string(file, "excitation", job->excitation_type->schema.name, err);
     if (rc == PG_OK)
-        rc = attribute(file, "job_text", job->job_text, err);
+        rc = pg_h5_attr_string(file, "job_text", job->job_text, err);
     if (rc == PG_OK)
-        rc = attribute(file, "units", job->units_si ? "m/s^2, s, rad/s" : "model units, tau", err);
+        rc = pg_h5_attr_string(file, "units", job->units_si ? "m/s^2, s, rad/s" : "model units, tau", err);
     if (rc == PG_OK)
-        rc = number(file, "design_point", point, err);
+        rc = pg_h5_attr_double(file, "design_point", point, err);
     if (rc == PG_OK)
         rc = dataset(file, "time", 1, &T, time, err);
     if (rc == PG_OK)
@@ -86,9 +57,9 @@ int pg_h5_write_records(const char *path, const pg_job *job, int point, const pg
         if (rc == PG_OK)
             rc = dataset(g, "target", 1, &F, rec->target, err);
         if (rc == PG_OK)
-            rc = number(g, "segment", rec->segment, err);
+            rc = pg_h5_attr_double(g, "segment", rec->segment, err);
         if (rc == PG_OK)
-            rc = number(g, "skip", rec->skip, err);
+            rc = pg_h5_attr_double(g, "skip", rec->skip, err);
         if (g >= 0)
             H5Gclose(g);
     }
