@@ -2,12 +2,9 @@
 step is too coarse for the fastest motion to be resolved (h omega > 0.1 in the model's
 time), and the shipped coupled job is not. The old coupled job (dimensionless dt = 0.01
 tau_1 with five modes: h omega_5 = 0.57) must trigger it."""
-import os
-import subprocess
-from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[2]
-PAGODA = os.environ.get("PAGODA_BIN", str(REPO / "build" / "pagoda"))
+from cli_support import REPO
+from cli_support import pagoda as run_pagoda
 
 OLD_COUPLED = """\
 job: { name = "old-coupled"; model = "eb_outrigger"; seed = 20191219; realizations = 1000;
@@ -20,8 +17,7 @@ sweep: { position = { from = 0.1; to = 0.9; step = 0.1; }; };
 
 
 def pagoda(*args, cwd=None):
-    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
-    return subprocess.run([PAGODA, *args], capture_output=True, text=True, timeout=120, env=env, cwd=cwd)
+    return run_pagoda(list(args), cwd, timeout=120)
 
 
 def test_old_coupled_step_warns(tmp_path):

@@ -11,14 +11,10 @@ The binary is $PAGODA_BIN, by default <repo>/build/pagoda.
 import glob
 import os
 import re
-import subprocess
-from pathlib import Path
 
 import pytest
 
-REPO = Path(__file__).resolve().parents[2]
-PAGODA = os.environ.get("PAGODA_BIN", str(REPO / "build" / "pagoda"))
-JOB = "job.cfg"  # the name every generated job file gets (relative to cwd = tmp_path)
+from cli_support import JOB, PAGODA, REPO, assert_input_error, at, env, line_of, pagoda, replace_once  # noqa: F401
 
 # A small, valid single-mode job. Cases below edit single lines of it; the expected line
 # number of an error is found from the edited text, so the layout may change freely.
@@ -52,49 +48,9 @@ output: { per_realization = true; samples = 0; };
 """
 
 
-def env():
-    e = dict(os.environ)
-    e.setdefault("OMP_NUM_THREADS", "1")
-    e["OMPI_ALLOW_RUN_AS_ROOT"] = "1"
-    e["OMPI_ALLOW_RUN_AS_ROOT_CONFIRM"] = "1"
-    return e
-
-
-def pagoda(args, cwd, timeout=120):
-    return subprocess.run([PAGODA, *args], cwd=cwd, env=env(), capture_output=True, text=True,
-                          timeout=timeout)
-
-
 def edit(*pairs, text=BASE):
     """Replace each `old` (which must occur exactly once) by `new`."""
-    for old, new in pairs:
-        assert text.count(old) == 1, f"test bug: {old!r} occurs {text.count(old)} times"
-        text = text.replace(old, new)
-    return text
-
-
-def line_of(text, needle):
-    hits = [i + 1 for i, line in enumerate(text.splitlines()) if needle in line]
-    assert len(hits) == 1, f"test bug: {needle!r} is on lines {hits}"
-    return hits[0]
-
-
-def at(text, needle, setting):
-    """The location an error about `setting`, written on the line holding `needle`, must name."""
-    return f"{JOB}:{line_of(text, needle)}: {setting}"
-
-
-def assert_input_error(proc, *expect, outdir=None):
-    lines = proc.stderr.splitlines()
-    report = f"exit {proc.returncode}\nstdout: {proc.stdout!r}\nstderr: {proc.stderr!r}"
-    assert proc.returncode == 1, report
-    assert len(lines) == 1, "expected exactly one line on stderr\n" + report
-    assert lines[0].startswith("pagoda: error:"), report
-    for e in expect:
-        assert e in lines[0], f"expected {e!r} in the message\n" + report
-    if outdir is not None:
-        left = sorted(os.listdir(outdir))
-        assert left == [], f"output left behind in {outdir}: {left}\n" + report
+    return replace_once(text, *pairs)
 
 
 # --------------------------------------------------------------------------------------

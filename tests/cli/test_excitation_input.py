@@ -5,15 +5,10 @@ As in test_bad_input.py: exit code 1, exactly one line on stderr starting with
 setting for one that is missing), and no output file left behind. Each bad job differs
 from a valid one (checked to pass `pagoda check` first) in one line.
 """
-import os
-import subprocess
-from pathlib import Path
 
 import pytest
 
-REPO = Path(__file__).resolve().parents[2]
-PAGODA = os.environ.get("PAGODA_BIN", str(REPO / "build" / "pagoda"))
-JOB = "job.cfg"
+from cli_support import JOB, assert_input_error, at, pagoda, replace_once
 
 BASE = """\
 job: {
@@ -50,35 +45,14 @@ BOORE = """  envelope = { type = "boore";
 """
 
 
-def env():
-    e = dict(os.environ)
-    e.setdefault("OMP_NUM_THREADS", "1")
-    e["OMPI_ALLOW_RUN_AS_ROOT"] = "1"
-    e["OMPI_ALLOW_RUN_AS_ROOT_CONFIRM"] = "1"
-    return e
-
-
-def pagoda(args, cwd):
-    return subprocess.run([PAGODA, *args], cwd=cwd, env=env(), capture_output=True, text=True, timeout=120)
-
-
 def edit(text, *pairs):
-    for old, new in pairs:
-        assert text.count(old) == 1, f"test bug: {old!r} occurs {text.count(old)} times"
-        text = text.replace(old, new)
-    return text
+    return replace_once(text, *pairs)
 
 
 def with_boore(text=BASE):
     start = text.index("  envelope = {")
     end = text.index("};\n", text.index("c = 0.268")) + 3
     return text[:start] + BOORE + text[end:]
-
-
-def at(text, needle, setting):
-    hits = [i + 1 for i, line in enumerate(text.splitlines()) if needle in line]
-    assert len(hits) == 1, f"test bug: {needle!r} is on lines {hits}"
-    return f"{JOB}:{hits[0]}: {setting}"
 
 
 def cases():
@@ -159,11 +133,4 @@ def test_bad_excitation_input(tmp_path, text, expect, command):
     outdir.mkdir()
     args = ["check", JOB] if command == "check" else ["run", JOB, "-o", str(outdir / "o.h5"), "--quiet"]
     proc = pagoda(args, tmp_path)
-    lines = proc.stderr.splitlines()
-    report = f"exit {proc.returncode}\nstdout: {proc.stdout!r}\nstderr: {proc.stderr!r}\n--- job ---\n{text}"
-    assert proc.returncode == 1, report
-    assert len(lines) == 1, "expected exactly one line on stderr\n" + report
-    assert lines[0].startswith("pagoda: error:"), report
-    for e in expect:
-        assert e in lines[0], f"expected {e!r} in the message\n" + report
-    assert sorted(os.listdir(outdir)) == [], report
+    assert_input_error(proc, *expect, outdir=outdir, context=f"\n--- job ---\n{text}")

@@ -1,14 +1,11 @@
 """Help, version and the settings documentation, all generated from the schema tables:
 docs/settings.md must be what `pagoda settings --markdown` prints today, and an unknown
 key gets the nearest known key as a suggestion."""
-import os
-import subprocess
-from pathlib import Path
 
 import pytest
 
-REPO = Path(__file__).resolve().parents[2]
-PAGODA = os.environ.get("PAGODA_BIN", str(REPO / "build" / "pagoda"))
+from cli_support import REPO
+from cli_support import pagoda as run_pagoda
 
 JOB = """\
 job: { name = "t"; model = "eb_outrigger"; seed = 1; realizations = 10; dt = 0.05; duration = 1.0; };
@@ -18,8 +15,7 @@ excitation: { type = "kanai_tajimi"; units = "dimensionless"; S0 = 1e-6; omega_g
 
 
 def pagoda(*args, cwd=None):
-    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
-    return subprocess.run([PAGODA, *args], capture_output=True, text=True, timeout=60, env=env, cwd=cwd)
+    return run_pagoda(list(args), cwd, timeout=60)
 
 
 def test_settings_md_is_current():
