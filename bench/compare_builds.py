@@ -1,12 +1,16 @@
 """Single-mode throughput of two pagoda builds on the same problem, run alternately from
 this one script (so machine noise hits both alike): the ratio new/old is what a change
 did to speed. Usage, from the repository top:
-    /usr/bin/python3 bench/compare_builds.py OLD_PAGODA [--old-job FILE] [--repeat 5]
+    /usr/bin/python3 bench/compare_builds.py OLD_PAGODA [--old-job FILE] [--repeat 5] [--isa avx2,avx512]
 OLD_PAGODA may be a build from before the settings schemas (it does not know
-model.cubic / model.preset): --old-job then gives the same problem in its syntax."""
+model.cubic / model.preset): --old-job then gives the same problem in its syntax.
+--isa runs each listed path (PAGODA_ISA) in the same alternating rounds. Besides pagoda's
+own integration rate, each run's CPU seconds (user + system of the whole process) are
+measured: their ratio old/new is what survives a machine shared with other work."""
 import argparse
 import os
 import re
+import resource
 import statistics
 import subprocess
 import sys
@@ -24,13 +28,22 @@ output: { per_realization = true; samples = 0; };
 """
 
 
-def rate(binary, job, out):
+def children_cpu():
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+def rate(binary, job, out, isa=None):
+    """(pagoda's integration rate, CPU seconds of the whole process)"""
     # every repetition writes the same file, and pagoda refuses to replace one silently
     if os.path.exists(out):
         os.remove(out)
-    proc = subprocess.run([binary, "run", job, "-o", out], cwd=ROOT, env=ENV, capture_output=True,
+    env = dict(ENV, PAGODA_ISA=isa) if isa else ENV
+    c0 = children_cpu()
+    proc = subprocess.run([binary, "run", job, "-o", out], cwd=ROOT, env=env, capture_output=True,
                           text=True, check=True)
-    return float(re.search(r"([0-9.e+]+) realization-steps/s", proc.stderr).group(1))
+    return (float(re.search(r"([0-9.e+]+) realization-steps/s", proc.stderr).group(1)),
+            children_cpu() - c0)
 
 
 def main():
@@ -38,7 +51,9 @@ def main():
     ap.add_argument("old")
     ap.add_argument("--old-job")
     ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--isa", default="", help="comma-separated PAGODA_ISA paths (default: the automatic one)")
     args = ap.parse_args()
+    isas = [i for i in args.isa.split(",") if i] or [None]
     with tempfile.TemporaryDirectory() as tmp:
         old_job = args.old_job
         if not old_job:
@@ -46,14 +61,24 @@ def main():
             with open(old_job, "w") as f:
                 f.write(OLD_SYNTAX)
         new_job = os.path.join(ROOT, "bench", "eb_single_mode.cfg")
-        old, new = [], []
+        old = {i: [] for i in isas}
+        new = {i: [] for i in isas}
         for _ in range(args.repeat):
-            old.append(rate(args.old, old_job, os.path.join(tmp, "o.h5")))
-            new.append(rate(NEW, new_job, os.path.join(tmp, "n.h5")))
-    o, n = statistics.median(old), statistics.median(new)
-    print(f"single-mode, 1 core, median of {args.repeat} alternating runs: old {o:.3g}, new {n:.3g} "
-          f"realization-steps/s, new/old = {n / o:.3f} (old runs {min(old):.3g}-{max(old):.3g}, "
-          f"new {min(new):.3g}-{max(new):.3g})")
+            for i in isas:
+                old[i].append(rate(args.old, old_job, os.path.join(tmp, "o.h5"), i))
+                new[i].append(rate(NEW, new_job, os.path.join(tmp, "n.h5"), i))
+    for i in isas:
+        o = statistics.median(r for r, _ in old[i])
+        n = statistics.median(r for r, _ in new[i])
+        oc = statistics.median(c for _, c in old[i])
+        nc = statistics.median(c for _, c in new[i])
+        ratios = sorted(oc_ / nc_ for (_, oc_), (_, nc_) in zip(old[i], new[i]))
+        print(f"single-mode, 1 core, path {i or 'auto'}, median of {args.repeat} alternating runs: "
+              f"old {o:.3g}, new {n:.3g} realization-steps/s, new/old = {n / o:.3f} (old runs "
+              f"{min(r for r, _ in old[i]):.3g}-{max(r for r, _ in old[i]):.3g}, new "
+              f"{min(r for r, _ in new[i]):.3g}-{max(r for r, _ in new[i]):.3g}); CPU s of the whole "
+              f"process old {oc:.3f}, new {nc:.3f}, old/new = {oc / nc:.3f} (median of the rounds' "
+              f"ratios {statistics.median(ratios):.3f}, range {ratios[0]:.3f}-{ratios[-1]:.3f})")
 
 
 if __name__ == "__main__":

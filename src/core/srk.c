@@ -91,35 +91,6 @@ int pg_srk_normals_per_step(const pg_srk_table *tab, const pg_sde *sde)
     return (tab->stochastic && sde->n_entries > 0) ? tab->stages * sde->n_noise : 0;
 }
 
-/* y[l] = x[l] + c[0] k[0][l] + ... + c[m-1] k[m-1][l], added left to right exactly as one
- * pass per term would (bitwise the same result), but in one pass over the lanes: the stepper's
- * loops are bound by loads and stores, not by arithmetic. y may be x; m <= PG_SRK_MAX_STAGES. */
-static void add_stages(double *y, const double *x, int m, const double *c, const double *const *k, int lanes)
-{
-    switch (m) {
-    case 0:
-        for (int l = 0; l < lanes; ++l)
-            y[l] = x[l];
-        break;
-    case 1:
-        for (int l = 0; l < lanes; ++l)
-            y[l] = x[l] + c[0] * k[0][l];
-        break;
-    case 2:
-        for (int l = 0; l < lanes; ++l)
-            y[l] = (x[l] + c[0] * k[0][l]) + c[1] * k[1][l];
-        break;
-    case 3:
-        for (int l = 0; l < lanes; ++l)
-            y[l] = ((x[l] + c[0] * k[0][l]) + c[1] * k[1][l]) + c[2] * k[2][l];
-        break;
-    default:
-        for (int l = 0; l < lanes; ++l)
-            y[l] = (((x[l] + c[0] * k[0][l]) + c[1] * k[1][l]) + c[2] * k[2][l]) + c[3] * k[3][l];
-        break;
-    }
-}
-
 void pg_srk_add_stage_noise(const pg_srk_table *tab, const pg_sde *sde, int s, double h, const double *z,
                             const pg_srk_work *w, double *ks, int lanes)
 {
@@ -146,10 +117,125 @@ void pg_srk_add_stage_noise(const pg_srk_table *tab, const pg_sde *sde, int s, d
     }
 }
 
+void pg_srk_add_stage_noise_row(const pg_srk_table *tab, const pg_sde *sde, int s, double h, const double *z,
+                                const pg_srk_work *w, int row, double *ki, int lanes)
+{
+    const int stride = w->stride;
+    const double scale = sqrt(tab->q[s] * h);
+    for (int e = 0; e < sde->n_entries; ++e) {
+        if (sde->entry[e].row != row)
+            continue;
+        const double *restrict ze = z + (size_t)(s * sde->n_noise + sde->entry[e].noise) * stride;
+        const double g = sde->entry[e].gain * scale;
+        if (sde->entry[e].path && w->path_ok && w->path_table == tab) {
+            /* the stage's normal is row s of T z: the path's, not an independent one */
+            for (int k = 0; k < tab->stages; ++k) {
+                const double gk = g * w->path[s][k];
+                if (gk == 0.0)
+                    continue;
+                const double *restrict zk = z + (size_t)(k * sde->n_noise + sde->entry[e].noise) * stride;
+                for (int l = 0; l < lanes; ++l)
+                    ki[l] += gk * zk[l];
+            }
+            continue;
+        }
+        for (int l = 0; l < lanes; ++l)
+            ki[l] += g * ze[l];
+    }
+}
+
+/* Where stage s's K goes once it is known: the input accumulators of the later stages r
+ * with a_rs != 0 and the step's end (every b_s, zero too, as x + sum_s b_s K_s always had).
+ * Stage 0 starts every accumulator from x (dst = x + c K_0, or a copy of x when c is zero);
+ * later stages add in place (dst += c K_s); the last stage writes x = end + b K_last. */
+typedef struct stage_targets {
+    int n;
+    double coef[PG_SRK_MAX_STAGES];
+    double *dst[PG_SRK_MAX_STAGES];
+    const double *src;  /* NULL: accumulate in place */
+} stage_targets;
+
+/* One loop over the lanes of one row: K is made in a register (h f, plus one noise term
+ * g z when z is given) and added to every target, so no K is stored and read back. The
+ * targets, x, f and z are distinct rows. */
+#define PG_TARGET_LOOPS(KV, ASSIGN)                                                                  \
+    switch (tg->n) {                                                                                 \
+    case 1:                                                                                          \
+        for (int l = 0; l < lanes; ++l) {                                                            \
+            const double kv = KV;                                                                    \
+            ASSIGN(d0, c0);                                                                          \
+        }                                                                                            \
+        break;                                                                                       \
+    case 2:                                                                                          \
+        for (int l = 0; l < lanes; ++l) {                                                            \
+            const double kv = KV;                                                                    \
+            ASSIGN(d0, c0); ASSIGN(d1, c1);                                                          \
+        }                                                                                            \
+        break;                                                                                       \
+    case 3:                                                                                          \
+        for (int l = 0; l < lanes; ++l) {                                                            \
+            const double kv = KV;                                                                    \
+            ASSIGN(d0, c0); ASSIGN(d1, c1); ASSIGN(d2, c2);                                          \
+        }                                                                                            \
+        break;                                                                                       \
+    default:                                                                                         \
+        for (int l = 0; l < lanes; ++l) {                                                            \
+            const double kv = KV;                                                                    \
+            ASSIGN(d0, c0); ASSIGN(d1, c1); ASSIGN(d2, c2); ASSIGN(d3, c3);                          \
+        }                                                                                            \
+        break;                                                                                       \
+    }
+#define PG_ASSIGN_INTO(d, c) d[l] = src[l] + (c) * kv
+#define PG_ASSIGN_IN_PLACE(d, c) d[l] += (c) * kv
+
+static void emit_stage_row(const stage_targets *tg, size_t row, const double *restrict f, double h,
+                           const double *restrict z, double g, int lanes)
+{
+    double *restrict d0 = tg->dst[0] + row;
+    double *restrict d1 = tg->n > 1 ? tg->dst[1] + row : NULL;
+    double *restrict d2 = tg->n > 2 ? tg->dst[2] + row : NULL;
+    double *restrict d3 = tg->n > 3 ? tg->dst[3] + row : NULL;
+    const double c0 = tg->coef[0], c1 = tg->coef[1], c2 = tg->coef[2], c3 = tg->coef[3];
+    const double *restrict src = tg->src ? tg->src + row : NULL;
+    if (src && z) {
+        PG_TARGET_LOOPS(f[l] * h + g * z[l], PG_ASSIGN_INTO)
+    } else if (src) {
+        PG_TARGET_LOOPS(f[l] * h, PG_ASSIGN_INTO)
+    } else if (z) {
+        PG_TARGET_LOOPS(f[l] * h + g * z[l], PG_ASSIGN_IN_PLACE)
+    } else {
+        PG_TARGET_LOOPS(f[l] * h, PG_ASSIGN_IN_PLACE)
+    }
+}
+
+/* Row i's stage noise when it is one plain entry (the loop above adds it): its z row and
+ * gain; 0 when the row has no noise, -1 when it has more terms (paths, several entries). */
+static int single_noise_term(const pg_srk_table *tab, const pg_sde *sde, int s, double h, const double *z,
+                             const pg_srk_work *w, int i, const double **zr, double *g)
+{
+    int found = 0;
+    for (int e = 0; e < sde->n_entries; ++e) {
+        if (sde->entry[e].row != i)
+            continue;
+        if (found || (sde->entry[e].path && w->path_ok && w->path_table == tab))
+            return -1;
+        found = 1;
+        *zr = z + (size_t)(s * sde->n_noise + sde->entry[e].noise) * w->stride;
+        *g = sde->entry[e].gain * sqrt(tab->q[s] * h);
+    }
+    return found;
+}
+
+/* Every stage's K is consumed where it is made: instead of storing K_s and summing the
+ * stored K_j for each later stage (a pass over every earlier K per stage and per row), the
+ * inputs of the later stages and the step's end are accumulated as each K_s appears,
+ * x + a_r0 K_0 + a_r1 K_1 + ... added in the same order as before (the zero a_rj left out,
+ * every b_s in), so the result is bitwise the same. w->k holds those accumulators (slot
+ * r-1: stage r's input; slot S-1: the step's end), w->xs the drift. */
 void pg_srk_step(const pg_srk_table *tab, const pg_sde *sde, double t, double h, double *x,
                  const double *z, pg_srk_work *w, int lanes)
 {
-    const int n = sde->n_state, stride = w->stride;
+    const int n = sde->n_state, stride = w->stride, S = tab->stages;
     const size_t stage_size = (size_t)n * stride;
     const int noisy = pg_srk_normals_per_step(tab, sde) > 0;
     if (noisy && w->path_table != tab) {
@@ -162,42 +248,51 @@ void pg_srk_step(const pg_srk_table *tab, const pg_sde *sde, double t, double h,
                 break;
             }
     }
+    double *const end_acc = w->k + (size_t)(S - 1) * stage_size;
+    double *const f = w->xs;
 
-    for (int s = 0; s < tab->stages; ++s) {
-        double *restrict ks = w->k + s * stage_size;
-        const double *xin = x;
-        if (s > 0) {
-            /* the stage's input x + sum_j a_sj k_j over the nonzero a_sj, in j order */
-            double a[PG_SRK_MAX_STAGES];
-            int stage_of[PG_SRK_MAX_STAGES], m = 0;
-            for (int j = 0; j < s; ++j)
-                if (tab->a[s][j] != 0.0) {
-                    a[m] = tab->a[s][j];
-                    stage_of[m++] = j;
-                }
-            for (int i = 0; i < n; ++i) {
-                const double *kj[PG_SRK_MAX_STAGES];
-                for (int q = 0; q < m; ++q)
-                    kj[q] = w->k + stage_of[q] * stage_size + (size_t)i * stride;
-                add_stages(w->xs + (size_t)i * stride, x + (size_t)i * stride, m, a, kj, lanes);
+    for (int s = 0; s < S; ++s) {
+        /* stage r > 0 reads its accumulator, which stage 0 started from x */
+        const double *xin = s > 0 ? w->k + (size_t)(s - 1) * stage_size : x;
+        sde->drift(sde->ctx, t + pg_srk_node(tab, s) * h, xin, f, lanes, stride);
+
+        stage_targets tg = {.n = 0, .src = s == 0 && S > 1 ? x : NULL};
+        double *copies[PG_SRK_MAX_STAGES];
+        int n_copies = 0;
+        for (int r = s + 1; r < S; ++r) {
+            double *acc = w->k + (size_t)(r - 1) * stage_size;
+            if (tab->a[r][s] != 0.0) {
+                tg.coef[tg.n] = tab->a[r][s];
+                tg.dst[tg.n++] = acc;
+            } else if (s == 0) {
+                copies[n_copies++] = acc;   /* x + 0 K_0 is not x for every K_0: copy */
             }
-            xin = w->xs;
         }
-        sde->drift(sde->ctx, t + pg_srk_node(tab, s) * h, xin, ks, lanes, stride);
+        tg.coef[tg.n] = tab->b[s];
+        if (s == S - 1 && S > 1)
+            tg.src = end_acc;               /* the last stage: x = end + b K, nothing else */
+        tg.dst[tg.n++] = s == S - 1 ? x : end_acc;
+
+        const int with_noise = noisy && tab->q[s] != 0.0;
         for (int i = 0; i < n; ++i) {
-            double *restrict ki = ks + (size_t)i * stride;
+            const size_t row = (size_t)i * stride;
+            for (int c = 0; c < n_copies; ++c)
+                for (int l = 0; l < lanes; ++l)
+                    copies[c][row + l] = x[row + l];
+            const double *zr = NULL;
+            double g = 0.0;
+            const int terms = with_noise ? single_noise_term(tab, sde, s, h, z, w, i, &zr, &g) : 0;
+            if (terms >= 0) {
+                emit_stage_row(&tg, row, f + row, h, terms ? zr : NULL, g, lanes);
+                continue;
+            }
+            /* several noise terms: K in f's row first, term by term as pg_srk_add_stage_noise
+             * adds them (f h is exact to scale by 1 again) */
+            double *restrict fi = f + row;
             for (int l = 0; l < lanes; ++l)
-                ki[l] *= h;
+                fi[l] *= h;
+            pg_srk_add_stage_noise_row(tab, sde, s, h, z, w, i, fi, lanes);
+            emit_stage_row(&tg, row, fi, 1.0, NULL, 0.0, lanes);
         }
-        if (noisy && tab->q[s] != 0.0)
-            pg_srk_add_stage_noise(tab, sde, s, h, z, w, ks, lanes);
-    }
-    /* x += sum_s b_s k_s, every stage (a zero weight too, as the separate passes did) */
-    for (int i = 0; i < n; ++i) {
-        double *xi = x + (size_t)i * stride;
-        const double *ks[PG_SRK_MAX_STAGES];
-        for (int s = 0; s < tab->stages; ++s)
-            ks[s] = w->k + s * stage_size + (size_t)i * stride;
-        add_stages(xi, xi, tab->stages, tab->b, ks, lanes);
     }
 }

@@ -72,6 +72,8 @@ typedef struct pg_sde {
 
 typedef struct pg_srk_work {
     int n_state, stride;
+    /* scratch of the steppers: pg_srk_step keeps the later stages' input accumulators and
+     * the step's end in k and the drift in xs; the exponential stepper its K and stage input */
     double *k;   /* [stages][n_state][stride] */
     double *xs;  /* [n_state][stride] */
     /* the path transform of path_table, computed at its first step with path entries */
@@ -106,6 +108,11 @@ int pg_srk_path_transform(const pg_srk_table *tab, double T[PG_SRK_MAX_STAGES][P
  * pg_srk_step and the exponential stepper (srk_exp.c) use. */
 void pg_srk_add_stage_noise(const pg_srk_table *tab, const pg_sde *sde, int s, double h, const double *z,
                             const pg_srk_work *w, double *ks, int lanes);
+
+/* The same for one state row: ki is row `row` of stage s's K (h times the drift), and the
+ * row's entries are added in entry order, as pg_srk_add_stage_noise adds them. */
+void pg_srk_add_stage_noise_row(const pg_srk_table *tab, const pg_sde *sde, int s, double h, const double *z,
+                                const pg_srk_work *w, int row, double *ki, int lanes);
 
 /* One step of size h from t. z[(stage*n_noise + j)*stride + l] are standard normals
  * (ignored, may be NULL, when the table or the SDE has no noise); entries with path set
