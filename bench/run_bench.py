@@ -11,7 +11,17 @@ both problems, checks that it computes pagoda's statistics (z-scores of mean pea
 time-RMS), gives the ratios pagoda/Numba and pagoda/NumPy also in CPU seconds of the whole
 process (what survives a shared machine), the coupled 5-mode rate against the single-mode
 one per state dimension, and (without --skip-parallel) the default job's parallel
-efficiency on 1 x 2 and 2 x 1."""
+efficiency on 1 x 2 and 2 x 1.
+
+Per ISA path (--paths, default: the path this CPU takes and avx2; --paths-only runs just
+this part) it measures the single-mode problem on 1 core as a machine of that level would run
+it, every candidate in the same alternating rounds: pagoda with PAGODA_ISA=<path>; Numba
+compiled for that CPU (avx2: NUMBA_CPU_NAME=haswell with Haswell's feature list, since Numba
+otherwise keeps the host's features and emits zmm code; the script counts zmm registers in
+the kernel's assembly and prints the count); NumPy with its dispatch limited to the level
+(avx2: NPY_DISABLE_CPU_FEATURES of every AVX-512 group numpy 1.24 dispatches); the step in
+CPU ns per realization-step (the whole run less a run of 256 x 60 steps) against the RNG floor
+of that path (bench/bench_normals.c built with the path's flags from CMakeLists.txt)."""
 import argparse
 import json
 import os
@@ -146,6 +156,113 @@ def baseline_pair(cmd, repeat):
     return statistics.median(rates)
 
 
+# An AVX2 machine as each candidate sees it. Numba: LLVM's haswell with its own features
+# (NUMBA_CPU_NAME alone leaves the host's, AVX-512 included); NumPy 1.24: every AVX-512 group
+# of its runtime dispatch off (numpy.core._multiarray_umath.__cpu_dispatch__ lists them).
+HASWELL_FEATURES = ("+64bit,+avx,+avx2,+bmi,+bmi2,+cmov,+cx16,+cx8,+f16c,+fma,+fsgsbase,+fxsr,+invpcid,"
+                    "+lzcnt,+mmx,+movbe,+pclmul,+popcnt,+rdrnd,+sahf,+sse,+sse2,+sse3,+sse4.1,+sse4.2,"
+                    "+ssse3,+xsave,+xsaveopt")
+NUMPY_AVX512 = "AVX512F AVX512CD AVX512_SKX AVX512_CLX AVX512_CNL AVX512_ICL"
+PATH_ENV = {
+    "avx2": dict(PAGODA_ISA="avx2", NUMBA_CPU_NAME="haswell", NUMBA_CPU_FEATURES=HASWELL_FEATURES,
+                 NPY_DISABLE_CPU_FEATURES=NUMPY_AVX512),
+    "avx512": dict(PAGODA_ISA="avx512"),
+    "baseline": dict(PAGODA_ISA="baseline", NUMBA_CPU_NAME="x86-64", NUMBA_CPU_FEATURES="+64bit,+sse,+sse2,+cx8,+fxsr,+mmx,+cmov",
+                     NPY_DISABLE_CPU_FEATURES="SSSE3 SSE41 POPCNT SSE42 AVX F16C FMA3 AVX2 " + NUMPY_AVX512),
+}
+# the flags CMakeLists.txt compiles each path of the engine with (PAGODA_ISA_<path>_FLAGS)
+PATH_FLAGS = {"baseline": [], "avx2": ["-march=x86-64-v3", "-mprefer-vector-width=256"],
+              "avx512": ["-march=x86-64-v4", "-mprefer-vector-width=512"]}
+ASM_CHECK = """import re, sys
+sys.path.insert(0, "bench")
+import numpy as np
+import baseline_numba as b
+b.run("single", 16, 128, 16, 64, np.random.Generator(np.random.SFC64(1)))
+asm = "".join(b.single_chunk.inspect_asm().values())
+print(len(re.findall(r"%zmm", asm)), len(re.findall(r"%ymm", asm)))
+"""
+
+
+def rng_floor(path, tmp):
+    """ns per realization-step of the job's 4 Box-Muller normals on this path: bench_normals
+    built from the RNG sources with the path's flags (run_normals.py's recipe)."""
+    sys.path.insert(0, os.path.join(ROOT, "bench"))
+    import run_normals as rn
+    objs = []
+    for src in rn.RNG_SOURCES + rn.PLAIN_SOURCES:
+        obj = os.path.join(tmp, f"{path}_{os.path.basename(src)}.o")
+        fast = ["-ffast-math", "-fopenmp-simd"] if src in rn.RNG_SOURCES else []
+        subprocess.run(["gcc", "-std=c11", "-O3", *PATH_FLAGS[path], *fast, *rn.DEFINES, "-Isrc", "-c", src,
+                        "-o", obj], cwd=ROOT, check=True)
+        objs.append(obj)
+    exe = os.path.join(tmp, f"bench_normals_{path}")
+    subprocess.run(["gcc", "-std=c11", "-O3", *PATH_FLAGS[path], *rn.DEFINES, "-Isrc", "bench/bench_normals.c",
+                    *objs, "-o", exe, "-lm"], cwd=ROOT, check=True)
+    return exe
+
+
+def per_path(paths, repeat):
+    """The single-mode problem on 1 core per ISA path, all candidates in alternating rounds."""
+    n = 8192 * 6000
+    tiny_work = 256 * 60
+    res = {p: dict(pagoda=[], step=[], numba=[], numba_cpu=[], numpy=[], numpy_cpu=[], floor=[]) for p in paths}
+    zmm = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        floors = {p: rng_floor(p, tmp) for p in paths}
+        for p in paths:
+            e = dict(ENV, **PATH_ENV[p])
+            out = subprocess.run(["/usr/bin/python3", "-c", ASM_CHECK], cwd=ROOT, env=e, capture_output=True,
+                                 text=True, check=True)
+            zmm[p] = tuple(int(v) for v in out.stdout.split())
+        for _ in range(repeat):
+            for p in paths:
+                e = dict(ENV, OMP_NUM_THREADS="1", NUMBA_NUM_THREADS="1", **PATH_ENV[p])
+                out_h5 = os.path.join(tmp, "p.h5")
+                cpu = []
+                for sets in ((), ("job.realizations=256", "job.duration=3.0")):
+                    if os.path.exists(out_h5):
+                        os.remove(out_h5)
+                    cmd = [PAGODA, "run"] + SINGLE + ["-o", out_h5] + [a for st in sets for a in ("--set", st)]
+                    c0 = children_cpu()
+                    proc = subprocess.run(cmd, cwd=ROOT, env=e, capture_output=True, text=True, check=True)
+                    cpu.append(children_cpu() - c0)
+                    if not sets:
+                        res[p]["pagoda"].append(float(re.search(r"([0-9.e+]+) realization-steps/s",
+                                                                proc.stderr).group(1)))
+                res[p]["step"].append(1e9 * (cpu[0] - cpu[1]) / (n - tiny_work))
+                _, out = timed(NUMBA + ["single"], e)
+                res[p]["numba"].append(float(re.match(r"([0-9.e+]+) realization-steps/s", out).group(1)))
+                res[p]["numba_cpu"].append(1e9 * float(re.search(r"cpu ([0-9.]+) s", out).group(1)) / n)
+                ncpu = []
+                for steps in ("600", "10"):
+                    _, out = timed(["/usr/bin/python3", "bench/baseline_numpy.py", "8192", steps], e, ncpu)
+                    if steps == "600":
+                        res[p]["numpy"].append(float(re.match(r"([0-9.e+]+) realization-steps/s", out).group(1)))
+                res[p]["numpy_cpu"].append(1e9 * (ncpu[0] - ncpu[1]) / (8192 * 590))
+                fl = subprocess.run([floors[p], "4000", "3"], capture_output=True, text=True, check=True).stdout
+                res[p]["floor"].append(next(float(ln.split()[2]) for ln in fl.splitlines()
+                                            if ln.startswith("box_muller ")))
+    med = {p: {k: statistics.median(v) for k, v in r.items()} for p, r in res.items()}
+    print(f"\nPer ISA path, single-mode (bench/eb_single_mode.cfg), 1 core, median of {repeat} alternating "
+          "rounds: each candidate as a machine of that level runs it (pagoda PAGODA_ISA; Numba for that CPU; "
+          "NumPy's dispatch limited to it; zmm / ymm registers in the Numba kernel's assembly).\n")
+    print("| path | pagoda | Numba | NumPy | pagoda / Numba | pagoda / NumPy | Numba kernel zmm / ymm |")
+    print("|---|---:|---:|---:|---:|---:|---:|")
+    for p in paths:
+        m = med[p]
+        print(f"| {p} | {m['pagoda']:.3g} | {m['numba']:.3g} | {m['numpy']:.3g} | {m['pagoda'] / m['numba']:.2f} | "
+              f"{m['pagoda'] / m['numpy']:.2f} | {zmm[p][0]} / {zmm[p][1]} |")
+    print("\nThe same in CPU ns per realization-step (pagoda: whole run less a 256 x 60 run; Numba: its kernel; "
+          "NumPy: 8192 x 600 less 8192 x 10), with the RNG floor (4 Box-Muller normals, bench_normals built "
+          "with the path's flags):\n")
+    print("| path | pagoda step | RNG floor | step / floor | Numba | NumPy | Numba / pagoda | NumPy / pagoda |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|")
+    for p in paths:
+        m = med[p]
+        print(f"| {p} | {m['step']:.1f} | {m['floor']:.1f} | {m['step'] / m['floor']:.2f} | {m['numba_cpu']:.1f} | "
+              f"{m['numpy_cpu']:.1f} | {m['numba_cpu'] / m['step']:.2f} | {m['numpy_cpu'] / m['step']:.2f} |")
+
+
 def load_average():
     try:
         with open("/proc/loadavg") as f:
@@ -158,8 +275,20 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--skip-parallel", action="store_true", help="leave out the default job's efficiency")
+    ap.add_argument("--paths", default="", help="ISA paths of the per-path table (default: this CPU's and avx2)")
+    ap.add_argument("--paths-only", action="store_true", help="run the per-path table alone")
     args = ap.parse_args()
     load_before = load_average()
+    isa = re.search(r"ISA path (\S+)", subprocess.run([PAGODA, "check"] + SINGLE, cwd=ROOT, env=ENV,
+                                                      capture_output=True, text=True).stdout)
+    paths = [p for p in args.paths.split(",") if p] or sorted({isa.group(1) if isa else "avx2", "avx2"},
+                                                              key=lambda p: p != (isa.group(1) if isa else ""))
+    if args.paths_only:
+        print(f"Machine: {cpu_name()}, {os.cpu_count()} cores; pagoda's automatic ISA path "
+              f"{isa.group(1) if isa else '?'}.")
+        per_path(paths, args.repeat)
+        print(f"\nLoad average (1 min) before: {load_before}, after: {load_average()}.")
+        return
     for exe in (PAGODA, SCALAR):
         if not os.path.exists(exe):
             sys.exit(f"run_bench: {exe} is missing; run scripts/build first")
@@ -238,6 +367,7 @@ def main():
         print(f"| 1 x 1 | {w11:.2f} ({i11:.2f}) | 1 |")
         print(f"| 1 x 2 | {w12:.2f} ({i12:.2f}) | {w11 / (2 * w12):.2f} ({i11 / (2 * i12):.2f}) |")
         print(f"| 2 x 1 | {w21:.2f} ({i21:.2f}) | {w11 / (2 * w21):.2f} ({i11 / (2 * i21):.2f}) |")
+    per_path(paths, args.repeat)
     print(f"\nLoad average (1 min) before: {load_before}, after: {load_average()}.")
 
 
