@@ -84,19 +84,31 @@ int pg_stats_layout_init(pg_stats_layout *lay, int n_obs, const unsigned *masks,
     lay->field_obs = pg_calloc((size_t)(n > 0 ? n : 1), sizeof(int), err);
     lay->field_red = lay->field_obs ? pg_calloc((size_t)(n > 0 ? n : 1), sizeof(int), err) : NULL;
     lay->acc_row = lay->field_red ? pg_calloc((size_t)(n > 0 ? n : 1), sizeof(int), err) : NULL;
-    if (!lay->acc_row) {
+    lay->shared = lay->acc_row ? pg_calloc((size_t)(n > 0 ? n : 1), sizeof(int), err) : NULL;
+    if (!lay->shared) {
         pg_stats_layout_free(lay);
         return PG_ERUNTIME;
     }
     for (int k = 0; k < n_obs; ++k)
         for (int r = 0; r < PG_REDUCE_COUNT; ++r)
             if (masks[k] & PG_REDUCE_BIT(r)) {
+                const char *of = reducers[r]->slot0_of;
+                const int host = of ? pg_reducer_by_name(of) : -1;
                 lay->field_obs[lay->n_fields] = k;
                 lay->field_red[lay->n_fields] = r;
-                lay->acc_row[lay->n_fields] = lay->acc_rows;
-                lay->acc_rows += reducers[r]->slots;
+                lay->shared[lay->n_fields] = host >= 0 && (masks[k] & PG_REDUCE_BIT(host)) != 0;
+                if (!lay->shared[lay->n_fields]) {
+                    lay->acc_row[lay->n_fields] = lay->acc_rows;
+                    lay->acc_rows += reducers[r]->slots;
+                }
                 ++lay->n_fields;
             }
+    /* a shared field reads its host's first row (the host is kept for the same observable) */
+    for (int f = 0; f < lay->n_fields; ++f)
+        if (lay->shared[f])
+            lay->acc_row[f] = lay->acc_row[pg_stats_layout_field(lay, lay->field_obs[f],
+                                                                 (pg_reducer)pg_reducer_by_name(
+                                                                     reducers[lay->field_red[f]]->slot0_of))];
     return PG_OK;
 }
 
@@ -105,6 +117,7 @@ void pg_stats_layout_free(pg_stats_layout *lay)
     free(lay->field_obs);
     free(lay->field_red);
     free(lay->acc_row);
+    free(lay->shared);
     memset(lay, 0, sizeof *lay);
 }
 

@@ -75,6 +75,12 @@ typedef struct pg_reducer_type {
     void (*finalize)(const double *restrict acc, size_t stride, int lanes, pg_reduce_span span,
                      double *restrict out);
     const char *doc;
+    /* NULL, or the name of a reducer whose slot 0 this one's only slot always equals (the
+     * same identity and the same fold of every sample: tests/unit/test_reducers.c checks it
+     * bit for bit). Where a layout keeps both for one observable, this field reads the
+     * other's slot 0 and is neither initialised nor updated: one pass over the samples
+     * instead of two. */
+    const char *slot0_of;
 } pg_reducer_type;
 
 /* The type of reducer r, NULL when r is out of range. */
@@ -96,6 +102,8 @@ typedef struct pg_stats_layout {
     int *field_obs;   /* [n_fields] */
     int *field_red;   /* [n_fields] */
     int *acc_row;     /* [n_fields]: first accumulator row of the field (stride doubles each) */
+    int *shared;      /* [n_fields]: nonzero when the field reads another's slot 0 (slot0_of):
+                       * no init, no update of its own */
     int acc_rows;     /* accumulator rows of all fields together */
 } pg_stats_layout;
 

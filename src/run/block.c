@@ -62,7 +62,8 @@ static void start_reducers(pg_block_work *w, const pg_stats_layout *lay, int lan
 {
     const size_t s = (size_t)w->stride;
     for (int f = 0; f < lay->n_fields; ++f)
-        pg_reducer_type_of(lay->field_red[f])->init(w->acc + (size_t)lay->acc_row[f] * s, s, lanes);
+        if (!lay->shared[f])
+            pg_reducer_type_of(lay->field_red[f])->init(w->acc + (size_t)lay->acc_row[f] * s, s, lanes);
 }
 
 /* Per step: fold the observables of this step into every reducer that applies to them. */
@@ -71,8 +72,9 @@ static void track(pg_block_work *w, const pg_stats_layout *lay, int lanes, long 
     const size_t s = (size_t)w->stride;
     const pg_reduce_sample at = {.step = step, .t = t};
     for (int f = 0; f < lay->n_fields; ++f)
-        pg_reducer_type_of(lay->field_red[f])->update(w->acc + (size_t)lay->acc_row[f] * s, s,
-                                                      w->obs + (size_t)lay->field_obs[f] * s, lanes, at);
+        if (!lay->shared[f])   /* its host's update folds the sample into the slot it reads */
+            pg_reducer_type_of(lay->field_red[f])->update(w->acc + (size_t)lay->acc_row[f] * s, s,
+                                                          w->obs + (size_t)lay->field_obs[f] * s, lanes, at);
 }
 
 /* Mark lanes whose observables left the finite, bounded region; returns lanes newly lost. */

@@ -176,6 +176,24 @@ static void check_algebra(const pg_reducer_type *t)
     }
 }
 
+/* A reducer that reads another's slot 0 (slot0_of) must hold exactly that slot's value after
+ * the identity and after every sample, bit for bit (signed zeros included: lane 2). */
+static void check_shared_slot(const pg_reducer_type *t)
+{
+    if (!t->slot0_of)
+        return;
+    const int host = pg_reducer_by_name(t->slot0_of);
+    CHECK(host >= 0, "%s: slot0_of names no reducer (%s)", t->name, t->slot0_of);
+    CHECK(t->slots == 1, "%s: a reducer that reads another's slot 0 has that one slot (%d)", t->name, t->slots);
+    if (host < 0)
+        return;
+    const pg_reducer_type *h = pg_reducer_type_of((pg_reducer)host);
+    for (int i = 0; i <= STEPS; ++i) {
+        const acc a = span(t, 0, i), b = span(h, 0, i);
+        CHECK(memcmp(a.a, b.a, LANES * sizeof(double)) == 0, "%s = %s's slot 0 after %d samples", t->name, h->name, i);
+    }
+}
+
 static void check_units(void)
 {
     char u[64];
@@ -198,9 +216,18 @@ static void check_layout(void)
     CHECK(pg_stats_layout_init(&lay, 3, masks, 10, &err) == PG_OK, "layout");
     int rows = 0;
     for (int f = 0; f < lay.n_fields; ++f) {
+        if (lay.shared[f])
+            continue;   /* checked below */
         CHECK(lay.acc_row[f] == rows, "field %d starts at row %d (got %d)", f, rows, lay.acc_row[f]);
         rows += pg_reducer_type_of(lay.field_red[f])->slots;
     }
+    /* observable 0 keeps peak and t_peak: peak reads t_peak's slot 0 and has no row of its own;
+     * observable 2 keeps peak without t_peak: a row of its own */
+    const int p0 = pg_stats_layout_field(&lay, 0, PG_REDUCE_PEAK), t0 = pg_stats_layout_field(&lay, 0, PG_REDUCE_T_PEAK);
+    const int p2 = pg_stats_layout_field(&lay, 2, PG_REDUCE_PEAK);
+    CHECK(p0 >= 0 && t0 >= 0 && lay.shared[p0] && !lay.shared[t0] && lay.acc_row[p0] == lay.acc_row[t0],
+          "peak of observable 0 reads t_peak's slot 0 (rows %d, %d)", lay.acc_row[p0], lay.acc_row[t0]);
+    CHECK(p2 >= 0 && !lay.shared[p2], "peak of observable 2 (no t_peak) keeps a row of its own");
     int n_default = 0;
     for (int r = 0; r < PG_REDUCE_COUNT; ++r)
         n_default += ((unsigned)PG_REDUCE_DEFAULT & PG_REDUCE_BIT(r)) != 0;
@@ -218,6 +245,8 @@ int main(void)
     check_entries();
     for (int r = 0; r < PG_REDUCE_COUNT; ++r)
         check_algebra(pg_reducer_type_of((pg_reducer)r));
+    for (int r = 0; r < PG_REDUCE_COUNT; ++r)
+        check_shared_slot(pg_reducer_type_of((pg_reducer)r));
     check_units();
     check_layout();
     return check_report("test_reducers");
