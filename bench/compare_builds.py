@@ -6,7 +6,9 @@ OLD_PAGODA may be a build from before the settings schemas (it does not know
 model.cubic / model.preset): --old-job then gives the same problem in its syntax.
 --isa runs each listed path (PAGODA_ISA) in the same alternating rounds. Besides pagoda's
 own integration rate, each run's CPU seconds (user + system of the whole process) are
-measured: their ratio old/new is what survives a machine shared with other work."""
+measured: their ratio old/new is what survives a machine shared with other work; so is the
+step's CPU cost, ns per realization-step of the whole run less a run of 256 x 60 steps (the
+start-up taken out, as bench/run_normals.py does)."""
 import argparse
 import os
 import re
@@ -33,17 +35,25 @@ def children_cpu():
     return r.ru_utime + r.ru_stime
 
 
+WORK = 8192 * 6000 - 256 * 60   # the problem less the tiny run (both at dt = 0.05)
+
+
 def rate(binary, job, out, isa=None):
-    """(pagoda's integration rate, CPU seconds of the whole process)"""
-    # every repetition writes the same file, and pagoda refuses to replace one silently
-    if os.path.exists(out):
-        os.remove(out)
+    """(pagoda's integration rate, CPU seconds of the whole process, CPU ns per
+    realization-step of the whole run less a tiny run's)"""
     env = dict(ENV, PAGODA_ISA=isa) if isa else ENV
-    c0 = children_cpu()
-    proc = subprocess.run([binary, "run", job, "-o", out], cwd=ROOT, env=env, capture_output=True,
-                          text=True, check=True)
-    return (float(re.search(r"([0-9.e+]+) realization-steps/s", proc.stderr).group(1)),
-            children_cpu() - c0)
+    cpu = []
+    for sets in ((), ("job.realizations=256", "job.duration=3.0")):
+        # every repetition writes the same file, and pagoda refuses to replace one silently
+        if os.path.exists(out):
+            os.remove(out)
+        c0 = children_cpu()
+        proc = subprocess.run([binary, "run", job, "-o", out] + [a for st in sets for a in ("--set", st)],
+                              cwd=ROOT, env=env, capture_output=True, text=True, check=True)
+        cpu.append(children_cpu() - c0)
+        if not sets:
+            r = float(re.search(r"([0-9.e+]+) realization-steps/s", proc.stderr).group(1))
+    return r, cpu[0], 1e9 * (cpu[0] - cpu[1]) / WORK
 
 
 def main():
@@ -68,17 +78,23 @@ def main():
                 old[i].append(rate(args.old, old_job, os.path.join(tmp, "o.h5"), i))
                 new[i].append(rate(NEW, new_job, os.path.join(tmp, "n.h5"), i))
     for i in isas:
-        o = statistics.median(r for r, _ in old[i])
-        n = statistics.median(r for r, _ in new[i])
-        oc = statistics.median(c for _, c in old[i])
-        nc = statistics.median(c for _, c in new[i])
-        ratios = sorted(oc_ / nc_ for (_, oc_), (_, nc_) in zip(old[i], new[i]))
+        o = statistics.median(r for r, _, _ in old[i])
+        n = statistics.median(r for r, _, _ in new[i])
+        oc = statistics.median(c for _, c, _ in old[i])
+        nc = statistics.median(c for _, c, _ in new[i])
+        os_ = statistics.median(st for _, _, st in old[i])
+        ns_ = statistics.median(st for _, _, st in new[i])
+        ratios = sorted(a[1] / b[1] for a, b in zip(old[i], new[i]))
+        step_ratios = sorted(a[2] / b[2] for a, b in zip(old[i], new[i]))
         print(f"single-mode, 1 core, path {i or 'auto'}, median of {args.repeat} alternating runs: "
               f"old {o:.3g}, new {n:.3g} realization-steps/s, new/old = {n / o:.3f} (old runs "
-              f"{min(r for r, _ in old[i]):.3g}-{max(r for r, _ in old[i]):.3g}, new "
-              f"{min(r for r, _ in new[i]):.3g}-{max(r for r, _ in new[i]):.3g}); CPU s of the whole "
+              f"{min(r for r, _, _ in old[i]):.3g}-{max(r for r, _, _ in old[i]):.3g}, new "
+              f"{min(r for r, _, _ in new[i]):.3g}-{max(r for r, _, _ in new[i]):.3g}); CPU s of the whole "
               f"process old {oc:.3f}, new {nc:.3f}, old/new = {oc / nc:.3f} (median of the rounds' "
-              f"ratios {statistics.median(ratios):.3f}, range {ratios[0]:.3f}-{ratios[-1]:.3f})")
+              f"ratios {statistics.median(ratios):.3f}, range {ratios[0]:.3f}-{ratios[-1]:.3f}); step, CPU ns "
+              f"per realization-step (whole run less a 256 x 60 run): old {os_:.1f}, new {ns_:.1f}, "
+              f"old/new = {os_ / ns_:.3f} (rounds' ratios: median {statistics.median(step_ratios):.3f}, "
+              f"range {step_ratios[0]:.3f}-{step_ratios[-1]:.3f})")
 
 
 if __name__ == "__main__":

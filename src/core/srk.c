@@ -157,9 +157,10 @@ typedef struct stage_targets {
 
 /* One loop over the lanes of one row: K is made in a register (h f, plus one noise term
  * g z when z is given) and added to every target, so no K is stored and read back. The
- * targets, x, f and z are distinct rows. */
+ * targets, x, f and z are distinct rows: restrict parameters, so that the compiler needs no
+ * run-time overlap checks. */
 #define PG_TARGET_LOOPS(KV, ASSIGN)                                                                  \
-    switch (tg->n) {                                                                                 \
+    switch (n) {                                                                                     \
     case 1:                                                                                          \
         for (int l = 0; l < lanes; ++l) {                                                            \
             const double kv = KV;                                                                    \
@@ -187,25 +188,37 @@ typedef struct stage_targets {
     }
 #define PG_ASSIGN_INTO(d, c) d[l] = src[l] + (c) * kv
 #define PG_ASSIGN_IN_PLACE(d, c) d[l] += (c) * kv
-
-static void emit_stage_row(const stage_targets *tg, size_t row, const double *restrict f, double h,
-                           const double *restrict z, double g, int lanes)
-{
-    double *restrict d0 = tg->dst[0] + row;
-    double *restrict d1 = tg->n > 1 ? tg->dst[1] + row : NULL;
-    double *restrict d2 = tg->n > 2 ? tg->dst[2] + row : NULL;
-    double *restrict d3 = tg->n > 3 ? tg->dst[3] + row : NULL;
-    const double c0 = tg->coef[0], c1 = tg->coef[1], c2 = tg->coef[2], c3 = tg->coef[3];
-    const double *restrict src = tg->src ? tg->src + row : NULL;
-    if (src && z) {
-        PG_TARGET_LOOPS(f[l] * h + g * z[l], PG_ASSIGN_INTO)
-    } else if (src) {
-        PG_TARGET_LOOPS(f[l] * h, PG_ASSIGN_INTO)
-    } else if (z) {
-        PG_TARGET_LOOPS(f[l] * h + g * z[l], PG_ASSIGN_IN_PLACE)
-    } else {
-        PG_TARGET_LOOPS(f[l] * h, PG_ASSIGN_IN_PLACE)
+#define PG_DEFINE_EMIT(NAME, KV, ASSIGN)                                                             \
+    static void NAME(int n, double *restrict d0, double *restrict d1, double *restrict d2,           \
+                     double *restrict d3, double c0, double c1, double c2, double c3,                \
+                     const double *restrict src, const double *restrict f, double h,                 \
+                     const double *restrict z, double g, int lanes)                                  \
+    {                                                                                                \
+        (void)src; (void)z; (void)g;                                                                 \
+        PG_TARGET_LOOPS(KV, ASSIGN)                                                                  \
     }
+PG_DEFINE_EMIT(emit_into_noisy, f[l] * h + g * z[l], PG_ASSIGN_INTO)
+PG_DEFINE_EMIT(emit_into, f[l] * h, PG_ASSIGN_INTO)
+PG_DEFINE_EMIT(emit_in_place_noisy, f[l] * h + g * z[l], PG_ASSIGN_IN_PLACE)
+PG_DEFINE_EMIT(emit_in_place, f[l] * h, PG_ASSIGN_IN_PLACE)
+
+static void emit_stage_row(const stage_targets *tg, size_t row, const double *f, double h, const double *z,
+                           double g, int lanes)
+{
+    const int n = tg->n;
+    double *d[PG_SRK_MAX_STAGES];
+    for (int q = 0; q < PG_SRK_MAX_STAGES; ++q)
+        d[q] = q < n ? tg->dst[q] + row : NULL;
+    const double *c = tg->coef;
+    const double *src = tg->src ? tg->src + row : NULL;
+    if (src && z)
+        emit_into_noisy(n, d[0], d[1], d[2], d[3], c[0], c[1], c[2], c[3], src, f, h, z, g, lanes);
+    else if (src)
+        emit_into(n, d[0], d[1], d[2], d[3], c[0], c[1], c[2], c[3], src, f, h, z, g, lanes);
+    else if (z)
+        emit_in_place_noisy(n, d[0], d[1], d[2], d[3], c[0], c[1], c[2], c[3], src, f, h, z, g, lanes);
+    else
+        emit_in_place(n, d[0], d[1], d[2], d[3], c[0], c[1], c[2], c[3], src, f, h, z, g, lanes);
 }
 
 /* Row i's stage noise when it is one plain entry (the loop above adds it): its z row and
