@@ -157,9 +157,8 @@ void pg_excitation_white_noise(pg_excitation *ex, int e, int row, int noise, dou
     ex->entry[e].gain = -1.0 * sqrt(2.0 * M_PI * S0);
 }
 
-/* restrict here (the rows are distinct): the loop runs without run-time overlap checks */
-void pg_excitation_filter_drift(double omega, double zeta, const double *restrict x, const double *restrict v,
-                                double *restrict dx, double *restrict dv, int lanes)
+void pg_excitation_filter_drift(double omega, double zeta, const double *x, const double *v, double *dx,
+                                double *dv, int lanes)
 {
     const double k1 = 2.0 * zeta * omega, k0 = omega * omega;
     const double *restrict xf = x, *restrict vf = v;

@@ -62,8 +62,8 @@ static void kt_drift(const pg_excitation *ex, double t, const double *xe, const 
     pg_excitation_filter_drift(k->omega_g, k->zeta_g, xe, xe + stride, dxe, dxe + stride, lanes);
 }
 
-static void kt_output(const pg_excitation *ex, double t, double e, const double *restrict xe,
-                      const double *lane, const double *feedback, double *restrict out, int lanes, int stride)
+static void kt_output(const pg_excitation *ex, double t, double e, const double *xe,
+                      const double *lane, const double *feedback, double *out, int lanes, int stride)
 {
     (void)t; (void)feedback; (void)lane;
     const kt_state *k = ex->impl;

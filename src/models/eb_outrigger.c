@@ -471,19 +471,6 @@ static int eb_setup(const void *params, pg_model *m, pg_error *err)
     return PG_OK;
 }
 
-/* theta'' = -c theta' - theta + beta theta^3 - V acc over the lanes; the rows as separate
- * restrict parameters, so that the loop runs without run-time overlap checks. */
-static void single_ground_lanes(const double *restrict th, const double *restrict om, const double *restrict acc,
-                                double *restrict dth, double *restrict dom, double c, double beta, double V,
-                                int lanes)
-{
-    for (int l = 0; l < lanes; ++l) {
-        const double q = th[l];
-        dth[l] = om[l];
-        dom[l] = -c * om[l] - q + beta * q * q * q - V * acc[l];
-    }
-}
-
 /* acc: the ground acceleration; or, when load is not NULL, the modal load (one row) that
  * replaces -V acc. The ground-motion loops are kept as they were, so that its results stay
  * bitwise the same. */
@@ -517,7 +504,11 @@ static void single_drift(const pg_model *m, const double *x, const double *acc, 
         }
         return;
     }
-    single_ground_lanes(th, om, acc, dth, dom, c, beta, V, lanes);
+    for (int l = 0; l < lanes; ++l) {
+        const double q = th[l];
+        dth[l] = om[l];
+        dom[l] = -c * om[l] - q + beta * q * q * q - V * acc[l];
+    }
 }
 
 /* The linear part and the stretching forms, O(M^2) per lane: the cubic term factorises as
