@@ -29,6 +29,11 @@ void pg_normals_ziggurat(const struct pg_rng *rng, uint32_t step, uint32_t r0, i
  * feeds it chosen x (n a multiple of PG_RNG_LANE_QUANTUM: the path pg_rng_normals takes). */
 void pg_normal_inverse_cdf_row(double *v, double *keep, int n);
 
+/* Box-Muller's circle point of each Philox word, c[l] = cos 2 pi u, s[l] = sin 2 pi u with
+ * u = (i + 1/2) 2^-53, i the word's top 53 bits (core/normal_box_muller.c). Exposed for the
+ * accuracy test (tests/physics/test_normals.py), which feeds it chosen words. */
+void pg_normal_unit_circle_row(const uint64_t *words, double *c, double *s, int n);
+
 /* The uniform x in (-1, 1) of the 64-bit word (hi, lo): |x| = (2j + 1)/2^53 with j its top
  * 52 bits, and the next bit its sign. x is exact, never 0 or +-1, and its law symmetric
  * about 0 (odd moments vanish exactly). Built with integer and exact floating-point

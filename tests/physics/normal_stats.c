@@ -12,7 +12,10 @@
  *     equal bins: the exact statistic lies between them).
  *   normal_stats quantiles
  *     reads x in (-1, 1) from stdin (C99 hex floats, one a line; padded to a multiple of
- *     16 with 0) and prints pg_normal_inverse_cdf_row's normal for each, as a hex float. */
+ *     16 with 0) and prints pg_normal_inverse_cdf_row's normal for each, as a hex float.
+ *   normal_stats circle
+ *     reads 64-bit Philox words from stdin (hexadecimal, one a line) and prints Box-Muller's
+ *     circle point of each, "cos sin" as hex floats (pg_normal_unit_circle_row). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -139,12 +142,52 @@ static int quantiles(void)
     return 0;
 }
 
+static int circle(void)
+{
+    size_t cap = 1024, n = 0;
+    uint64_t *w = malloc(cap * sizeof *w);
+    char line[128];
+    while (w && fgets(line, sizeof line, stdin)) {
+        if (n + PG_RNG_LANE_QUANTUM >= cap) {
+            uint64_t *grown = realloc(w, 2 * cap * sizeof *w);
+            if (!grown) {
+                free(w);
+                w = NULL;
+                break;
+            }
+            w = grown;
+            cap *= 2;
+        }
+        w[n++] = strtoull(line, NULL, 16);
+    }
+    if (!w) {
+        fprintf(stderr, "normal_stats: out of memory\n");
+        return 2;
+    }
+    const size_t rows = n;
+    while (n % PG_RNG_LANE_QUANTUM)
+        w[n++] = 0;
+    double *c = malloc((n ? n : 1) * sizeof *c), *s = malloc((n ? n : 1) * sizeof *s);
+    if (!c || !s) {
+        fprintf(stderr, "normal_stats: out of memory\n");
+        free(w); free(c); free(s);
+        return 2;
+    }
+    pg_normal_unit_circle_row(w, c, s, (int)n);
+    for (size_t i = 0; i < rows; ++i)
+        printf("%a %a\n", c[i], s[i]);
+    free(w); free(c); free(s);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     if (argc == 4 && strcmp(argv[1], "stats") == 0 && method_named(argv[2]) >= 0 && atol(argv[3]) > 0)
         return stats(method_named(argv[2]), atol(argv[3]));
     if (argc == 2 && strcmp(argv[1], "quantiles") == 0)
         return quantiles();
-    fprintf(stderr, "usage: normal_stats stats box_muller|inverse_cdf|ziggurat DRAWS | normal_stats quantiles\n");
+    if (argc == 2 && strcmp(argv[1], "circle") == 0)
+        return circle();
+    fprintf(stderr, "usage: normal_stats stats box_muller|inverse_cdf|ziggurat DRAWS | normal_stats quantiles | normal_stats circle\n");
     return 1;
 }

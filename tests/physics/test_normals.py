@@ -11,6 +11,8 @@ build/tests next to the binary); every reference is computed here, independently
 * the two normals of one Philox block are uncorrelated;
 * the inverse CDF's quantiles against mpmath's erfinv at 40 digits, over the whole range
   and deep into both tails (|x| up to 1 - 2^-53, |z| = 8.29);
+* Box-Muller's circle point (cos, sin)(2 pi u2), an octant fold and fdlibm's polynomials,
+  against mpmath's cospi/sinpi in ulp over the whole circle and at every octant edge;
 * the ziggurat's table (src/core/normal_ziggurat_table.h): equal layer areas, closure.
 Decomposition invariance of every method is tests/unit/test_rng.c's."""
 import math
@@ -159,6 +161,44 @@ def test_ziggurat_table_has_equal_layers():
     # f(X) was rounded from the exact X, here it is taken at the rounded X: the width's
     # half-ulp moves f by X^2 half-ulps
     assert all(abs(f[i] / float(phi(x[i])) - 1) < (1 + x[i] ** 2) * 2.3e-16 for i in range(257))
+
+
+def circle_words():
+    """Philox words for Box-Muller's circle point: a grid of 2^16 angles over the whole
+    circle (each with random low bits), both sides of every octant edge (the first and last
+    64 of each octant's 2^50 angles, where the fold and the sign and swap change) and 8000
+    random words."""
+    rng = random.Random(20261220)
+    words = [(g << 48) | rng.getrandbits(48) for g in range(1 << 16)]
+    for k in range(8):
+        for j in [*range(64), *range((1 << 50) - 64, 1 << 50)]:
+            words.append((((k << 50) | j) << 11) | rng.getrandbits(11))
+    return words + [rng.getrandbits(64) for _ in range(8000)]
+
+
+def test_box_muller_circle_point_against_mpmath():
+    """cos 2 pi u and sin 2 pi u, u = (i + 1/2) 2^-53 for the word's top 53 bits i, against
+    mpmath's cospi/sinpi at 30 digits (exact reduction), in ulp of the exact value. The
+    bound 2 ulp is the evaluation's: the angle (pi/4) t rounded once (at most 0.5 ulp in sin,
+    0.4 ulp in cos, where cos >= 0.7 on the folded octant), fdlibm's polynomial (2^-58) and
+    the rounding of its few terms (about 1 ulp). A wrong octant, sign, swap or coefficient
+    errs by 1e10 ulp or more."""
+    words = circle_words()
+    out = helper("circle", stdin="".join(f"{w:x}\n" for w in words)).splitlines()
+    assert len(out) == len(words)
+    mp.mp.dps = 30
+    worst = {"cos": (0.0, 0), "sin": (0.0, 0)}
+    for w, line in zip(words, out):
+        got = dict(zip(("cos", "sin"), (float.fromhex(v) for v in line.split())))
+        u = (mp.mpf(w >> 11) + mp.mpf(0.5)) * mp.mpf(2) ** -53
+        for name, exact in (("cos", mp.cospi(2 * u)), ("sin", mp.sinpi(2 * u))):
+            ulp = mp.mpf(2) ** (mp.floor(mp.log(abs(exact), 2)) - 52)
+            err = float(abs(got[name] - exact) / ulp)
+            if err > worst[name][0]:
+                worst[name] = (err, w)
+    for name, (err, w) in worst.items():
+        print(f"\nbox_muller {name}: max error {err:.3f} ulp over {len(words)} words (word {w:#018x})")
+    assert max(err for err, _ in worst.values()) < 2.0, worst
 
 
 @pytest.mark.parametrize("method", METHODS)
