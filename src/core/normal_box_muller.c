@@ -29,11 +29,16 @@ static inline double uniform_open0(uint32_t hi, uint32_t lo)
     return high + (double)(int32_t)((lo >> 11) + 1u) * 0x1.0p-53;
 }
 
-static inline double flip_sign(double x, uint64_t negative)
+static inline uint64_t bits_of(double x)
 {
     uint64_t bits;
     memcpy(&bits, &x, sizeof bits);
-    bits ^= negative << 63;
+    return bits;
+}
+
+static inline double double_of(uint64_t bits)
+{
+    double x;
     memcpy(&x, &bits, sizeof x);
     return x;
 }
@@ -47,7 +52,7 @@ static inline double flip_sign(double x, uint64_t negative)
 static inline void unit_circle(uint64_t word, double *c_out, double *s_out)
 {
     const uint64_t octant = word >> 61, low50 = (1ull << 50) - 1;
-    const uint64_t j = ((word >> 11) & low50) ^ (low50 * (octant & 1u));
+    const uint64_t j = ((word >> 11) & low50) ^ (low50 & (0 - (octant & 1u)));
     const uint64_t one_plus = 0x3FF0000000000000ull | (j << 2) | 2u;
     double a;
     memcpy(&a, &one_plus, sizeof a);
@@ -60,13 +65,14 @@ static inline void unit_circle(uint64_t word, double *c_out, double *s_out)
     const double c = 1.0 - 0.5 * z + z * z * (4.16666666666666019037e-02 + z * (-1.38888888888741095749e-03 +
                      z * (2.48015872894767294178e-05 + z * (-2.75573143513906633035e-07 +
                      z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11)))));
-    /* octants 1, 2, 5, 6 exchange the pair; sin < 0 on octants 4-7, cos < 0 on 2-5 */
-    const int swap = (int)(((octant + 1u) >> 1) & 1u);
-    *s_out = flip_sign(swap ? c : s, octant >> 2);
-    *c_out = flip_sign(swap ? s : c, ((octant + 2u) >> 2) & 1u);
+    /* octants 1, 2, 5, 6 exchange the pair; sin < 0 on octants 4-7, cos < 0 on 2-5. On the
+     * bits, with 64-bit masks: a condition of another width keeps SSE2 from vectorising */
+    const uint64_t swap = 0 - (((octant + 1u) >> 1) & 1u), sb = bits_of(s), cb = bits_of(c);
+    *s_out = double_of(((cb & swap) | (sb & ~swap)) ^ ((octant >> 2) << 63));
+    *c_out = double_of(((sb & swap) | (cb & ~swap)) ^ ((((octant + 2u) >> 2) & 1u) << 63));
 }
 
-void pg_normal_unit_circle_row(const uint64_t *words, double *c, double *s, int n)
+void pg_normal_unit_circle_row(const uint64_t *restrict words, double *restrict c, double *restrict s, int n)
 {
     for (int l = 0; l < n; ++l)
         unit_circle(words[l], &c[l], &s[l]);
