@@ -45,6 +45,23 @@ set_tests_properties(unit.run_points PROPERTIES
 # exact references in Python; found next to the binary, in build/tests.
 add_executable(normal_stats physics/normal_stats.c)
 target_link_libraries(normal_stats PRIVATE pagoda_core)
+# The same helper for the AVX2 and AVX-512 paths (normal_stats_avx2, normal_stats_avx512):
+# the generators compiled with that path's flags and, as in ../CMakeLists.txt, -ffast-math
+# for the transforms, so that the test sees the bits each path's engine draws (FMA
+# contraction, libmvec's variant of each width).
+foreach(isa avx2 avx512)
+  if(DEFINED PAGODA_ISA_${isa}_FLAGS)
+    set(rng_sources ${PROJECT_SOURCE_DIR}/src/core/rng.c ${PROJECT_SOURCE_DIR}/src/core/normal_box_muller.c
+      ${PROJECT_SOURCE_DIR}/src/core/normal_inverse_cdf.c ${PROJECT_SOURCE_DIR}/src/core/normal_ziggurat.c)
+    set_source_files_properties(${rng_sources} PROPERTIES COMPILE_OPTIONS "-ffast-math;-fopenmp-simd")
+    add_library(normal_stats_${isa}_rng OBJECT ${rng_sources} ${PROJECT_SOURCE_DIR}/src/core/philox_lanes.c)
+    target_include_directories(normal_stats_${isa}_rng PRIVATE ${PROJECT_SOURCE_DIR}/src)
+    target_compile_options(normal_stats_${isa}_rng PRIVATE ${PAGODA_ISA_${isa}_FLAGS})
+    add_executable(normal_stats_${isa} physics/normal_stats.c $<TARGET_OBJECTS:normal_stats_${isa}_rng>)
+    target_include_directories(normal_stats_${isa} PRIVATE ${PROJECT_SOURCE_DIR}/src)
+    target_link_libraries(normal_stats_${isa} PRIVATE m)
+  endif()
+endforeach()
 
 # The LD_PRELOAD shim of tests/fault (fails the N-th write/fsync/close/rename of the
 # output); the tests find it next to the binary, in build/tests.

@@ -35,11 +35,16 @@ Z_LIMIT = 4.0
 P_LIMIT = 2 * stats.norm.sf(Z_LIMIT)  # 6.3e-5: the two-sided probability of |z| > 4
 
 
-def helper(*args, stdin=None):
-    if not HELPER.exists():
-        pytest.skip(f"{HELPER} is missing (built with the project: cmake --build build)")
-    out = subprocess.run([str(HELPER), *args], input=stdin, capture_output=True, text=True,
-                         check=True, timeout=300)
+def helper(*args, stdin=None, path="baseline"):
+    """The helper's output; `path` picks its copy for that vector path (tests/CMakeLists.txt:
+    normal_stats_avx2, normal_stats_avx512, the generators built with the path's flags)."""
+    exe = HELPER if path == "baseline" else HELPER.with_name(f"{HELPER.name}_{path}")
+    if not exe.exists():
+        pytest.skip(f"{exe} is missing (built with the project: cmake --build build)")
+    out = subprocess.run([str(exe), *args], input=stdin, capture_output=True, text=True, timeout=300)
+    if out.returncode == -4:  # SIGILL
+        pytest.skip(f"this CPU cannot run the {path} path")
+    assert out.returncode == 0, out.stderr
     return out.stdout
 
 
@@ -51,9 +56,12 @@ def normal_moment(k):
     return 0 if k % 2 else double_factorial(k - 1)
 
 
-@pytest.mark.parametrize("method", METHODS)
-def test_statistics_of_1e8_normals(method):
-    got = dict(line.split() for line in helper("stats", method, str(DRAWS)).splitlines())
+# every generator on the baseline path; the default also on the paths with FMA and wider
+# libmvec variants (the engine's avx2 and avx512 copies)
+@pytest.mark.parametrize("path,method", [*(("baseline", m) for m in METHODS),
+                                         ("avx2", "box_muller"), ("avx512", "box_muller")])
+def test_statistics_of_1e8_normals(path, method):
+    got = dict(line.split() for line in helper("stats", method, str(DRAWS), path=path).splitlines())
     n = int(got["n"])
     lines = []
     failures = []
@@ -176,28 +184,40 @@ def circle_words():
     return words + [rng.getrandbits(64) for _ in range(8000)]
 
 
-def test_box_muller_circle_point_against_mpmath():
-    """cos 2 pi u and sin 2 pi u, u = (i + 1/2) 2^-53 for the word's top 53 bits i, against
-    mpmath's cospi/sinpi at 30 digits (exact reduction), in ulp of the exact value. The
-    bound 2 ulp is the evaluation's: the angle (pi/4) t rounded once (at most 0.5 ulp in sin,
-    0.4 ulp in cos, where cos >= 0.7 on the folded octant), fdlibm's polynomial (2^-58) and
-    the rounding of its few terms (about 1 ulp). A wrong octant, sign, swap or coefficient
-    errs by 1e10 ulp or more."""
+@pytest.fixture(scope="module")
+def circle_references():
+    """The words and mpmath's (cos, sin)(2 pi u) of each at 30 digits, computed once."""
+    mp.mp.dps = 30
     words = circle_words()
-    out = helper("circle", stdin="".join(f"{w:x}\n" for w in words)).splitlines()
+    refs = []
+    for w in words:
+        u = (mp.mpf(w >> 11) + mp.mpf(0.5)) * mp.mpf(2) ** -53
+        refs.append((mp.cospi(2 * u), mp.sinpi(2 * u)))
+    return words, refs
+
+
+@pytest.mark.parametrize("path", ["baseline", "avx2", "avx512"])
+def test_box_muller_circle_point_against_mpmath(circle_references, path):
+    """cos 2 pi u and sin 2 pi u, u = (i + 1/2) 2^-53 for the word's top 53 bits i, against
+    mpmath's cospi/sinpi at 30 digits (exact reduction), in ulp of the exact value, on each
+    path (FMA contraction changes the roundings). The bound 2 ulp is the evaluation's: the
+    angle (pi/4) t rounded once (at most 0.5 ulp in sin, 0.4 ulp in cos, where cos >= 0.7 on
+    the folded octant), fdlibm's polynomial (2^-58) and the rounding of its few terms (about
+    1 ulp). A wrong octant, sign, swap or coefficient errs by 1e10 ulp or more, a coefficient
+    wrong in its 14th digit by about 40 ulp."""
+    words, refs = circle_references
+    out = helper("circle", stdin="".join(f"{w:x}\n" for w in words), path=path).splitlines()
     assert len(out) == len(words)
     mp.mp.dps = 30
     worst = {"cos": (0.0, 0), "sin": (0.0, 0)}
-    for w, line in zip(words, out):
-        got = dict(zip(("cos", "sin"), (float.fromhex(v) for v in line.split())))
-        u = (mp.mpf(w >> 11) + mp.mpf(0.5)) * mp.mpf(2) ** -53
-        for name, exact in (("cos", mp.cospi(2 * u)), ("sin", mp.sinpi(2 * u))):
+    for w, line, ref in zip(words, out, refs):
+        for name, got, exact in zip(("cos", "sin"), (float.fromhex(v) for v in line.split()), ref):
             ulp = mp.mpf(2) ** (mp.floor(mp.log(abs(exact), 2)) - 52)
-            err = float(abs(got[name] - exact) / ulp)
+            err = float(abs(got - exact) / ulp)
             if err > worst[name][0]:
                 worst[name] = (err, w)
     for name, (err, w) in worst.items():
-        print(f"\nbox_muller {name}: max error {err:.3f} ulp over {len(words)} words (word {w:#018x})")
+        print(f"\n{path}: box_muller {name}: max error {err:.3f} ulp over {len(words)} words (word {w:#018x})")
     assert max(err for err, _ in worst.values()) < 2.0, worst
 
 
