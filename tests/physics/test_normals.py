@@ -203,8 +203,8 @@ def test_box_muller_circle_point_against_mpmath(circle_references, path):
     path (FMA contraction changes the roundings). The bound 2 ulp is the evaluation's: the
     angle (pi/4) t rounded once (at most 0.5 ulp in sin, 0.4 ulp in cos, where cos >= 0.7 on
     the folded octant), fdlibm's polynomial (2^-58) and the rounding of its few terms (about
-    1 ulp). A wrong octant, sign, swap or coefficient errs by 1e10 ulp or more, a coefficient
-    wrong in its 14th digit by about 40 ulp."""
+    1 ulp). A wrong octant, sign or swap errs by 1e10 ulp or more; S1 changed in its 14th
+    digit (-0.16666666666666632 to -0.16666666666666) fails it too."""
     words, refs = circle_references
     out = helper("circle", stdin="".join(f"{w:x}\n" for w in words), path=path).splitlines()
     assert len(out) == len(words)
