@@ -10,8 +10,9 @@
 
 /* How uniforms become normals (job.normal; docs/models.md §5). The order is the setting's
  * choice list, PG_RNG_NORMAL_CHOICES. Box-Muller is the default: the fastest of the three
- * with AVX-512, within 10 % of the ziggurat with AVX2 (bench/run_normals.py, BENCHMARKS.md),
- * and the generator of every result before 2026-12-20. */
+ * on every vector path since its circle point lost libmvec's two sines (bench/run_normals.py,
+ * BENCHMARKS.md, 2026-12-20 session 3), and the generator of every result before 2026-12-20
+ * (to rounding: the circle point then moved its angle by 2^-54 of a turn). */
 typedef enum pg_rng_normal {
     PG_RNG_BOX_MULLER,  /* sqrt(-2 ln u1) (cos, sin)(2 pi u2), two normals per Philox block */
     PG_RNG_INVERSE_CDF, /* Giles' erfinv polynomial, one normal per 53-bit uniform */
