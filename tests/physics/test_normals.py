@@ -186,13 +186,19 @@ def circle_words():
 
 @pytest.fixture(scope="module")
 def circle_references():
-    """The words and mpmath's (cos, sin)(2 pi u) of each at 30 digits, computed once."""
+    """The words and, for each, mpmath's cos 2 pi u and sin 2 pi u at 30 digits, computed
+    once, each as (hi, lo, ulp): hi + lo the exact value to 2^-106, ulp the double spacing
+    at its magnitude (so each path's check is plain float arithmetic)."""
     mp.mp.dps = 30
     words = circle_words()
     refs = []
     for w in words:
         u = (mp.mpf(w >> 11) + mp.mpf(0.5)) * mp.mpf(2) ** -53
-        refs.append((mp.cospi(2 * u), mp.sinpi(2 * u)))
+        pair = []
+        for exact in (mp.cospi(2 * u), mp.sinpi(2 * u)):
+            hi = float(exact)
+            pair.append((hi, float(exact - hi), math.ldexp(1.0, int(mp.floor(mp.log(abs(exact), 2))) - 52)))
+        refs.append(pair)
     return words, refs
 
 
@@ -204,16 +210,14 @@ def test_box_muller_circle_point_against_mpmath(circle_references, path):
     angle (pi/4) t rounded once (at most 0.5 ulp in sin, 0.4 ulp in cos, where cos >= 0.7 on
     the folded octant), fdlibm's polynomial (2^-58) and the rounding of its few terms (about
     1 ulp). A wrong octant, sign or swap errs by 1e10 ulp or more; S1 changed in its 14th
-    digit (-0.16666666666666632 to -0.16666666666666) fails it too."""
+    digit (-0.16666666666666632 to -0.16666666666666) errs by 28 ulp."""
     words, refs = circle_references
     out = helper("circle", stdin="".join(f"{w:x}\n" for w in words), path=path).splitlines()
     assert len(out) == len(words)
-    mp.mp.dps = 30
     worst = {"cos": (0.0, 0), "sin": (0.0, 0)}
     for w, line, ref in zip(words, out, refs):
-        for name, got, exact in zip(("cos", "sin"), (float.fromhex(v) for v in line.split()), ref):
-            ulp = mp.mpf(2) ** (mp.floor(mp.log(abs(exact), 2)) - 52)
-            err = float(abs(got - exact) / ulp)
+        for name, got, (hi, lo, ulp) in zip(("cos", "sin"), (float.fromhex(v) for v in line.split()), ref):
+            err = abs((got - hi) - lo) / ulp  # got - hi is exact: they are a few ulp apart
             if err > worst[name][0]:
                 worst[name] = (err, w)
     for name, (err, w) in worst.items():
