@@ -6,7 +6,7 @@ On every path this CPU runs:
       bitwise identical /results, /samples, /design, /coefficients and /time;
   (b) the paths agree with the baseline up to rounding: the paths differ only in how the
       compiler vectorises (vector width, FMA contraction where -ffast-math allows it in
-      rng.c, libmvec's log/sin variants of each width), so every float dataset agrees to
+      rng.c, libmvec's log variants of each width), so every float dataset agrees to
       PATH_RTOL of its own scale (docs/validation.md gives the measured differences);
   (c) the file records the path that ran (root attribute isa_path) and --version names it;
       --resume and merge refuse to mix paths; ranks on different paths write `mixed (a to b)`.
