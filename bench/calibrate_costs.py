@@ -47,11 +47,23 @@ def check(job, sets=()):
     r = re.search(r"realizations per point: (\d+), in (\d+) blocks of up to (\d+)", out.stdout)
     p = re.search(r"design points: (\d+)", out.stdout)
     s = re.search(r"steps: (\d+) of ([0-9.e+-]+) (s|tau)", out.stdout)
-    if not (m and r and s):
+    rng = re.search(r"state dimension over the points: (\d+) \(point (\d+)\) to (\d+) \(point (\d+)\)", out.stdout)
+    if not (m and r and s and rng):
         return None
     return dict(key=m.group(1), n_state=int(m.group(2)), substeps=int(m.group(3)), isa=m.group(4),
+                lo_state=int(rng.group(1)), lo_point=int(rng.group(2)), hi_state=int(rng.group(3)),
+                hi_point=int(rng.group(4)),
                 realizations=int(r.group(1)), n_points=int(p.group(1)),
                 block=int(r.group(3)), n_steps=int(s.group(1)), dt=float(s.group(2)), text=out.stdout)
+
+
+def check_cpu(job, sets):
+    """CPU seconds of `pagoda check`: it builds the plan of every point, as every rank of a
+    run does before integrating, and integrates nothing."""
+    cmd = [PAGODA, "check", job, "--threads", "1"] + [a for s in sets for a in ("--set", s)]
+    c0 = children_cpu()
+    subprocess.run(cmd, cwd=ROOT, env=ENV, capture_output=True, text=True, check=True)
+    return children_cpu() - c0
 
 
 def children_cpu():
@@ -101,62 +113,84 @@ def padded(lanes):
     return (lanes + QUANTUM - 1) // QUANTUM * QUANTUM
 
 
-def model_cost(job, info, target_seconds, repeat, startup_cpu):
-    """(seconds per lane-step per state dimension, seconds per block-step besides, lanes,
-    steps) on the job's first point: a block of min(realizations, block) lanes and, when
-    that is more than one noise quantum, a block of one realization, both over the same
-    steps; their difference separates the per-lane cost from the per-step one."""
+def model_cost(job, info, target_seconds, repeat, startup_cpu, check_floor):
+    """The pair's costs on the job, as a dict: cost (seconds per lane-step per state
+    dimension at the point of the smallest state dimension), per_step (seconds per
+    block-step besides), n_ref and marginal (when another point has a larger state
+    dimension: the cost per lane-step per state dimension beyond n_ref, measured there),
+    setup_step (the plan's set-up per step of each point), point (a point's setup when the
+    job integrates next to nothing), and what was measured (lanes, steps)."""
     lanes = min(info["realizations"], info["block"])
-    n = info["n_state"]
+    n, lo, k = info["lo_state"], info["lo_point"], info["substeps"]
+    P = info["n_points"]
+    pts = f"{lo}:{lo + 1}"
     # steps here are the job's (job.duration / job.dt); the point steps substeps times as
     # often (job.steps_per_period), which the rate and the costs count.
     # A first short run gives the rate; then runs of about target_seconds
-    k = info["substeps"]
     probe_steps = min(info["n_steps"], max(20, int(2e5 / (lanes * k))))
     shrunk = [f"job.duration={probe_steps * info['dt']!r}"] if probe_steps < info["n_steps"] else []
     # output.samples = 0: a job's sample histories need as many realizations
     sets = [f"job.realizations={lanes}", "output.samples=0"]
     try:
-        _, _, rate = run(job, sets + shrunk)
+        _, _, rate = run(job, sets + shrunk, points=pts)
     except RuntimeError:
         shrunk, probe_steps = [], info["n_steps"]
-        _, _, rate = run(job, sets)
+        _, _, rate = run(job, sets, points=pts)
     steps = min(info["n_steps"], max(probe_steps, int(target_seconds * rate / (lanes * k))))
     shrunk = [f"job.duration={steps * info['dt']!r}"]
-
     half = [f"job.duration={(steps // 2) * info['dt']!r}"]
-
-    def seconds_per_step(r):
-        whole = statistics.median(run(job, [f"job.realizations={r}", "output.samples=0"] + shrunk)[0]
-                                  for _ in range(repeat))
-        direct = max(0.0, whole - startup_cpu) / (steps * k)  # the run less the start-up
-        if steps < 20:  # too short to difference
-            return direct
-        """CPU seconds per step of a block of r lanes: the difference of runs of `steps` and
-        of steps // 2 steps, so that start-up, setup and the write cancel."""
-        full = [run(job, [f"job.realizations={r}", "output.samples=0"] + shrunk)[0] for _ in range(repeat)]
-        part = [run(job, [f"job.realizations={r}", "output.samples=0"] + half)[0] for _ in range(repeat)]
-        slope = (statistics.median(full) - statistics.median(part)) / ((steps - steps // 2) * k)
-        # a difference lost in the noise (runs of a fraction of a second): the direct figure
-        return slope if slope > 0.2 * direct else direct
+    out = dict(lanes=lanes, steps=steps * k, n_state=n, point_index=lo, cost=0.0, per_step=0.0, setup_step=0.0,
+               n_ref=None, marginal=None, point=None, hi=None)
 
     if info["n_steps"] * k < 20:
         # nothing to integrate to speak of (a damping map): the point's cost is its setup,
         # the difference of 1 and of 1 + m points (the job's own one-time setup cancels)
         m = min(40, info["n_points"] - 1)
-        one = statistics.median(run(job, [f"job.realizations={lanes}", "output.samples=0"])[0] for _ in range(repeat))
-        more = statistics.median(run(job, [f"job.realizations={lanes}", "output.samples=0"], points=f"0:{m + 1}")[0]
-                                 for _ in range(repeat)) if m > 0 else one
-        return 0.0, 0.0, lanes, steps, max(0.0, (more - one) / m if m > 0 else one - startup_cpu)
-    t_big = seconds_per_step(lanes)
-    cost, per_step = t_big / (n * padded(lanes)), 0.0
+        one = statistics.median(run(job, sets)[0] for _ in range(repeat))
+        more = statistics.median(run(job, sets, points=f"0:{m + 1}")[0] for _ in range(repeat)) if m > 0 else one
+        out["point"] = max(0.0, (more - one) / m if m > 0 else one - startup_cpu)
+        return out
+
+    # the plan's set-up: every run builds every point's plan, whichever points it
+    # integrates; `pagoda check` does just that. Below check_floor (noise) it is nothing.
+    setup = statistics.median(check_cpu(job, sets + shrunk) for _ in range(repeat)) - check_floor
+    if setup > 0.05:
+        out["setup_step"] = setup / (P * steps * k)
+
+    def seconds_per_step(r, point):
+        """CPU seconds per step of a block of r lanes at the point: the difference of runs
+        of `steps` and of steps // 2 steps, so that start-up and the write cancel, less the
+        plan set-up's share of that difference (it follows the duration)."""
+        base = [f"job.realizations={r}", "output.samples=0"]
+        p = f"{point}:{point + 1}"
+        full = statistics.median(run(job, base + shrunk, points=p)[0] for _ in range(repeat))
+        direct = max(0.0, full - startup_cpu - out["setup_step"] * P * steps * k) / (steps * k)
+        if steps < 20:  # too short to difference
+            return direct
+        part = statistics.median(run(job, base + half, points=p)[0] for _ in range(repeat))
+        slope = (full - part) / ((steps - steps // 2) * k) - out["setup_step"] * P
+        # a difference lost in the noise (runs of a fraction of a second): the direct figure
+        return slope if slope > 0.2 * direct else direct
+
+    t_big = seconds_per_step(lanes, lo)
+    out["cost"] = t_big / (n * padded(lanes))
     if padded(lanes) > QUANTUM:
-        t_one = seconds_per_step(1)
-        c = (t_big - t_one) / (n * (padded(lanes) - QUANTUM))
-        s = t_one - c * n * QUANTUM
-        if c > 0 and s >= 0:
-            cost, per_step = c, s
-    return cost, per_step, lanes, steps, None
+        # one noise quantum of lanes (the lane loops run 1 realization as 16 too, but the
+        # per-realization work, the buffeting records, follows the realizations)
+        t_small = seconds_per_step(QUANTUM, lo)
+        c = (t_big - t_small) / (n * (padded(lanes) - QUANTUM))
+        st = t_small - c * n * QUANTUM
+        if c > 0 and st >= 0:
+            out["cost"], out["per_step"] = c, st
+    if info["hi_state"] > n:
+        # the point of the largest state dimension, at the same lanes: its cost per lane-step
+        hi = info["hi_point"]
+        t_hi = seconds_per_step(lanes, hi)
+        lane_hi = (t_hi - out["per_step"]) / padded(lanes)
+        out["n_ref"] = n
+        out["marginal"] = max(0.0, (lane_hi - out["cost"] * n) / (info["hi_state"] - n))
+        out["hi"] = (hi, info["hi_state"])
+    return out
 
 
 def main():
@@ -164,6 +198,7 @@ def main():
     ap.add_argument("-o", "--output", default=os.path.join(ROOT, "bench", "costs.txt"))
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--target-seconds", type=float, default=0.6)
+    ap.add_argument("jobs", nargs="*", help="calibrate on these jobs only (default: jobs/*.cfg)")
     args = ap.parse_args()
     if not os.path.exists(PAGODA):
         sys.exit(f"calibrate_costs: {PAGODA} is missing; run scripts/build first")
@@ -183,13 +218,15 @@ def main():
         one.append(run(points_job, [])[0])
         many.append(run(points_job, [], points=None)[0])
     startup, startup_mpi = min(start1), min(start2)
+    # what `pagoda check` costs with next to no plan to build: subtracted from the set-up
+    check_floor = statistics.median(check_cpu(points_job, []) for _ in range(args.repeat))
     per_point = max(0.0, (statistics.median(many) - statistics.median(one)) / 399.0)
     print(f"start-up {startup:.3g} s, under mpirun -n 2 {startup_mpi:.3g} s, per point {per_point:.3g} s",
           file=sys.stderr)
     lines = []
     seen = set()
     # the sweeps first, then the optimize jobs for pairs no sweep has (sdof/kanai_tajimi)
-    jobs = sorted(glob.glob(os.path.join("jobs", "*.cfg")), key=lambda j: (os.path.basename(j).startswith("optimize_"), j))
+    jobs = sorted(args.jobs or glob.glob(os.path.join("jobs", "*.cfg")), key=lambda j: (os.path.basename(j).startswith("optimize_"), j))
     for job in jobs:
         # the first point alone: the pair's cost, not the sweep's
         info_j = check(job)
@@ -197,19 +234,22 @@ def main():
             continue
         seen.add(info_j["key"])
         try:
-            cost, per_step, lanes, steps, point_cost = model_cost(job, info_j, args.target_seconds, args.repeat,
-                                                                  statistics.median(one))
+            c = model_cost(job, info_j, args.target_seconds, args.repeat, statistics.median(one), check_floor)
         except RuntimeError as e:
             print(f"calibrate_costs: {job}: {e}", file=sys.stderr)
             continue
-        print(f"{info_j['key']}: {cost:.3g} s per lane-step per state dimension + {per_step:.3g} s per block-step "
-              f"({job}, {lanes} realizations x {steps * info_j['substeps']} steps, {info_j['n_state']} states)",
-              file=sys.stderr)
-        lines.append(f"{isa} {info_j['key']} {cost:.4g}   # {job}, point 0, {lanes} x {steps * info_j['substeps']}, "
-                     f"{info_j['n_state']} states")
-        lines.append(f"{isa} {info_j['key']}/step {per_step:.4g}")
-        if point_cost is not None:
-            lines.append(f"{isa} {info_j['key']}/point {point_cost:.4g}   # the point's setup: CPU s, (1 + m points - 1 point) / m")
+        key = info_j["key"]
+        where = f"{job}, point {c['point_index']}, {c['lanes']} x {c['steps']}, {c['n_state']} states"
+        print(f"{key}: {c}", file=sys.stderr)
+        lines.append(f"{isa} {key} {c['cost']:.4g}   # {where}")
+        lines.append(f"{isa} {key}/step {c['per_step']:.4g}")
+        if c["marginal"] is not None:
+            lines.append(f"{isa} {key}/n_ref {c['n_ref']}")
+            lines.append(f"{isa} {key}/marginal {c['marginal']:.4g}   # point {c['hi'][0]}, {c['hi'][1]} states")
+        if c["setup_step"] > 0:
+            lines.append(f"{isa} {key}/setup_step {c['setup_step']:.4g}   # CPU s of pagoda check per point-step")
+        if c["point"] is not None:
+            lines.append(f"{isa} {key}/point {c['point']:.4g}   # the point's setup: CPU s, (1 + m points - 1 point) / m")
     lines[:0] = [f"{isa} startup {startup:.4g}   # wall s of a 1-point, 20-realization-step run, 1 rank (least of runs)",
                  f"{isa} startup_mpirun {startup_mpi:.4g}   # the same under mpirun -n 2",
                  f"{isa} point {per_point:.4g}   # CPU s per design point: setup, merge, write (bench/cost_points.cfg)"]
@@ -220,7 +260,9 @@ def main():
                     if ln.strip() and not ln.startswith("#") and ln.split()[0] != isa]
     with open(args.output, "w") as f:
         f.write("# pagoda's measured costs, per ISA path: ISA_PATH KEY SECONDS (KEY: startup, startup_mpirun,\n"
-                "# point, model/excitation in seconds per lane-step per state dimension, model/excitation/step\n# in seconds per block-step).\n"
+                "# point, model/excitation in seconds per lane-step per state dimension, model/excitation/step\n"
+                "# in seconds per block-step, /n_ref and /marginal: the cost per lane-step per state dimension\n"
+                "# beyond n_ref states, /setup_step: the plan's set-up per step of each point; src/run/estimate.h).\n"
                 f"# Written by bench/calibrate_costs.py on {time.strftime('%Y-%m-%d', time.gmtime())}, "
                 f"{cpu_name()}; regenerate with scripts/calibrate-costs.\n")
         for ln in kept + lines:

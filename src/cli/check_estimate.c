@@ -40,12 +40,25 @@ int pg_cli_estimate_text(const pg_cli *c, const pg_plan *plan, char *text, size_
         size_t used = 0;
 #define APPEND(...) (used += (size_t)snprintf(text + used, used < n ? n - used : 0, __VA_ARGS__))
         APPEND("  estimated wall time on %d rank%s x %d thread%s: about %.3g s (integration %.3g s, start-up %.2g s, "
-               "writes %.2g s), expected within [%.3g, %.3g] s\n", ranks, ranks == 1 ? "" : "s", threads,
-               threads == 1 ? "" : "s", e.seconds, e.integration, e.startup, e.writes, e.seconds / e.factor,
-               e.seconds * e.factor);
+               "set-up %.2g s, writes %.2g s), expected within [%.3g, %.3g] s\n", ranks, ranks == 1 ? "" : "s",
+               threads, threads == 1 ? "" : "s", e.seconds, e.integration, e.startup, e.setup, e.writes,
+               e.seconds / e.factor, e.seconds * e.factor);
         APPEND("    cost key %s/%s; state dimension %d, %d steps per job.dt at point 0; ISA path %s\n",
                plan->job->model, plan->job->excitation_type->schema.name,
                plan->pt[0].model.n_state + plan->pt[0].ex.n_state, plan->pt[0].substeps, t.isa);
+        /* the points' extreme state dimensions: where scripts/calibrate-costs measures a
+         * pair's cost per lane-step as a function of the state dimension */
+        int lo = 0, hi = 0;
+        for (int p = 1; p < plan->n_points; ++p) {
+            const int ns = plan->pt[p].model.n_state + plan->pt[p].ex.n_state;
+            if (ns < plan->pt[lo].model.n_state + plan->pt[lo].ex.n_state)
+                lo = p;
+            if (ns > plan->pt[hi].model.n_state + plan->pt[hi].ex.n_state)
+                hi = p;
+        }
+        APPEND("    state dimension over the points: %d (point %d) to %d (point %d)\n",
+               plan->pt[lo].model.n_state + plan->pt[lo].ex.n_state, lo,
+               plan->pt[hi].model.n_state + plan->pt[hi].ex.n_state, hi);
         if (!t.source[0])
             APPEND("    no cost file (PAGODA_COST_FILE, share/pagoda/costs.txt): a generic cost, uncertain by a "
                    "factor of %.0f; scripts/calibrate-costs measures this machine\n", e.factor);

@@ -123,6 +123,33 @@ static int lookup(const pg_cost_table *t, const char *key, double *value)
     return 0;
 }
 
+/* The cost per lane-step of a pair measured at two state dimensions: "KEY" the cost per
+ * lane-step per state dimension at the smaller, "KEY/n_ref" that dimension and
+ * "KEY/marginal" the cost per lane-step of each state dimension beyond it (the pendulum's
+ * branches add states whose drift is dearer than the column's). Without them the cost is
+ * proportional to the state dimension. */
+static void lane_cost_terms(const pg_cost_table *t, const char *key, double cost, pg_lane_cost *lc)
+{
+    char k[160];
+    lc->cost = cost;
+    lc->n_ref = 0.0;
+    lc->marginal = cost;
+    snprintf(k, sizeof k, "%s/n_ref", key);
+    if (!lookup(t, k, &lc->n_ref))
+        return;
+    snprintf(k, sizeof k, "%s/marginal", key);
+    if (!lookup(t, k, &lc->marginal))
+        lc->marginal = cost;
+}
+
+double pg_lane_step_cost(const pg_lane_cost *lc, int n_state)
+{
+    const double n = (double)n_state;
+    if (n <= lc->n_ref || lc->n_ref <= 0.0)
+        return lc->cost * n; /* at or below the measured dimension: proportional */
+    return lc->cost * lc->n_ref + lc->marginal * (n - lc->n_ref);
+}
+
 /* Workers' finishing times as a binary min-heap: the next item goes to the worker free first. */
 static void sift_down(double *h, int n, int i)
 {
@@ -166,15 +193,30 @@ int pg_estimate_wall(const pg_plan *plan, const pg_cost_table *t, int ranks, int
      * quantum, as the lane loops run them): the per-step part is what a block of few
      * realizations does not amortise (stage bookkeeping, the envelope, the reducers' calls) */
     double cost = 0.0, per_step = 0.0;
+    pg_lane_cost lc = {0.0, 0.0, 0.0};
     int measured = lookup(t, key, &cost);
-    if (measured)
+    if (measured) {
         lookup(t, key_step, &per_step);
-    else if ((measured = lookup(t, any, &cost)))
+        lane_cost_terms(t, key, cost, &lc);
+    } else if ((measured = lookup(t, any, &cost))) {
         lookup(t, any_step, &per_step);
+        lane_cost_terms(t, any, cost, &lc);
+    }
     if (!measured) {
         cost = PG_ESTIMATE_FALLBACK_COST;
+        lc.cost = cost;
         e->unmeasured_points = plan->n_points;
         snprintf(e->unmeasured_key, sizeof e->unmeasured_key, "%s", key);
+    }
+    /* the plan's set-up, which every rank repeats for every point before integrating (the
+     * buffeting records' cross-spectra are factored at a number of frequencies that grows
+     * with the duration): seconds per step of each point */
+    double setup_step = 0.0;
+    char key_setup[160];
+    snprintf(key_setup, sizeof key_setup, "%s/setup_step", key);
+    if (!lookup(t, key_setup, &setup_step)) {
+        snprintf(key_setup, sizeof key_setup, "%s/setup_step", any);
+        lookup(t, key_setup, &setup_step);
     }
     const long workers_l = (long)ranks * (long)threads;
     const int workers = workers_l > plan->n_items ? (int)(plan->n_items > 0 ? plan->n_items : 1)
@@ -186,11 +228,12 @@ int pg_estimate_wall(const pg_plan *plan, const pg_cost_table *t, int ranks, int
      * first: the worker free first */
     for (int p = 0; p < plan->n_points; ++p) {
         const pg_plan_point *pp = &plan->pt[p];
-        const double n_state = (double)(pp->model.n_state + pp->ex.n_state);
+        const double lane_step = pg_lane_step_cost(&lc, pp->model.n_state + pp->ex.n_state);
+        e->setup += setup_step * (double)pp->n_steps;
         for (int b = 0; b < plan->n_blocks; ++b) {
             const long lanes = pg_plan_block_lanes(plan, b);
             const long padded = (lanes + PG_RNG_LANE_QUANTUM - 1) / PG_RNG_LANE_QUANTUM * PG_RNG_LANE_QUANTUM;
-            const double c = (double)pp->n_steps * (per_step + cost * n_state * (double)padded);
+            const double c = (double)pp->n_steps * (per_step + lane_step * (double)padded);
             e->cpu_seconds += c;
             finish[0] += c;
             sift_down(finish, workers, 0);
@@ -205,7 +248,7 @@ int pg_estimate_wall(const pg_plan *plan, const pg_cost_table *t, int ranks, int
     e->startup = startup;
     /* each rank writes the points it owns (point j on rank j mod ranks), one after another */
     e->writes = per_point * (double)((plan->n_points + ranks - 1) / ranks);
-    e->seconds = e->startup + e->integration + e->writes;
+    e->seconds = e->startup + e->setup + e->integration + e->writes;
     if (!measured)
         e->factor = PG_ESTIMATE_FALLBACK_FACTOR;
     else if (!measured_overheads)

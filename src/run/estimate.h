@@ -1,8 +1,9 @@
 /* The wall time a job will take on N ranks x T threads, estimated before running (`pagoda
- * check`): the plan's work items (point, block) each cost lanes x steps x state dimension x
- * the model's measured cost per realization-step per state dimension, and are handed to the
- * N x T workers in the scheduler's order (each to the worker free first, as the shared work
- * counter does); the process start-up and the per-point write are added.
+ * check`): the plan's work items (point, block) each cost steps x (the measured cost per
+ * block-step + lanes x the cost per lane-step at the point's state dimension, pg_lane_cost),
+ * and are handed to the N x T workers in the scheduler's order (each to the worker free
+ * first, as the shared work counter does); the process start-up, the plan's set-up of every
+ * point (which every rank repeats) and the per-point write are added.
  *
  * The costs are measured on the machine by bench/calibrate_costs.py (scripts/calibrate-costs)
  * and kept in a small text file per ISA path, read from $PAGODA_COST_FILE, else
@@ -27,13 +28,26 @@
 
 typedef struct pg_cost_entry {
     /* "model/excitation" (seconds per lane-step per state dimension, lanes padded to the
-     * noise quantum), "model/excitation/step" (seconds per block-step besides), "model/any"
+     * noise quantum), "model/excitation/step" (seconds per block-step besides),
+     * "model/excitation/n_ref" and "model/excitation/marginal" (pg_lane_cost),
+     * "model/excitation/setup_step" (seconds of the plan's set-up per step of each point,
+     * paid on every rank: the buffeting records' cross-spectra), "model/any"
      * and "model/any/step" for any excitation, "model/excitation/point" (seconds per design
      * point, for models whose setup outweighs a short integration), or "startup",
      * "startup_mpirun", "point" */
     char key[128];
     double value;    /* seconds */
 } pg_cost_entry;
+
+/* A pair's cost per lane-step as a function of the state dimension n: cost x n up to
+ * n_ref, then cost x n_ref + marginal x (n - n_ref) (n_ref 0: cost x n throughout). */
+typedef struct pg_lane_cost {
+    double cost;      /* seconds per lane-step per state dimension, up to n_ref */
+    double n_ref;     /* the smaller of the two state dimensions measured */
+    double marginal;  /* seconds per lane-step per state dimension beyond n_ref */
+} pg_lane_cost;
+
+double pg_lane_step_cost(const pg_lane_cost *lc, int n_state);
 
 typedef struct pg_cost_table {
     char isa[32];        /* the ISA path the binary runs */
@@ -46,6 +60,7 @@ typedef struct pg_estimate {
     double seconds;          /* wall time of the whole process */
     double integration;      /* of which: the integration (the scheduled items) */
     double startup, writes;  /* of which: process start-up, the points' writes */
+    double setup;            /* of which: the plan's set-up of every point (on every rank) */
     double cpu_seconds;      /* integration summed over the workers' items */
     double factor;           /* uncertainty: truth expected within [seconds/f, seconds*f] */
     int unmeasured_points;   /* points whose model/excitation had no measured cost */
