@@ -2,12 +2,19 @@
 them to the cost file (default bench/costs.txt, which `cmake --install` installs as
 <prefix>/share/pagoda/costs.txt; PAGODA_COST_FILE chooses another at run time).
 
-Per (model, excitation) of the shipped jobs: seconds per lane-step per state dimension
-(lanes padded to the noise quantum, as the lane loops run them) and seconds per block-step
-besides, from pagoda's own integration rate on the first point of the first job that has
-the pair, with one block of realizations and with one realization, each as the difference
-of the CPU seconds of a run of about --target-seconds and of one half as long (start-up,
-setup and the write cancel; the cost per step does not depend on the duration). Then the process start-up (a 1-point
+Per (model, excitation) of the shipped jobs, on the first job that has the pair, in CPU
+seconds of the process tree: (1) the plan's set-up, as the CPU time of `pagoda check` (which
+builds every point's plan, as every rank of a run does, and integrates nothing) less that of
+a trivial job, per step of every point (the buffeting records' cross-spectra are factored at
+a number of frequencies that follows the duration); (2) at the point of the smallest state
+dimension, seconds per lane-step per state dimension (lanes padded to the noise quantum, as
+the lane loops run them) and seconds per block-step besides, from a block of
+min(realizations, block) lanes and one of 16 lanes, each as the difference of a run of about
+--target-seconds and of one half as long (start-up and the write cancel; the set-up's share
+of the difference is taken out), on that point alone (--points); (3) when another point has
+a larger state dimension (the pendulum's or the pagoda's branches), the same block there:
+the cost per lane-step of each state dimension beyond the first point's (/n_ref, /marginal).
+Then the process start-up (a 1-point
 run of bench/cost_points.cfg, alone and under `mpirun -n 2`: wall seconds, the least of
 5 runs, since it is mostly waiting) and the fixed cost per design point (400 tiny points
 of the same job). The other figures are medians of --repeat runs, on 1 rank x 1 thread,
@@ -17,7 +24,7 @@ time measures them too, while a run alone on its cores takes its CPU time.
 Lines of the file: ISA_PATH KEY SECONDS. Lines of other ISA paths are kept, so one file
 holds the paths a binary with runtime dispatch can take (run it once per path). Usage,
 from the top of the repository after scripts/build (scripts/calibrate-costs wraps it):
-    /usr/bin/python3 bench/calibrate_costs.py [-o bench/costs.txt] [--repeat 3]"""
+    /usr/bin/python3 bench/calibrate_costs.py [-o bench/costs.txt] [--repeat 3] [JOB...]"""
 import argparse
 import glob
 import os

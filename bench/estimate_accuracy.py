@@ -3,6 +3,9 @@ shipped job (jobs/*.cfg), for BENCHMARKS.md. For each job: the estimate `check` 
 the ranks x threads given, then the whole `pagoda run` process timed (mpirun included for
 more than one rank), and their ratio. Jobs longer than --budget seconds by the estimate are
 shrunk with --set (fewer realizations, then a shorter duration) and the table says how.
+On a machine others load, the wall time measures them too: the last column adds to the CPU
+seconds per worker the start-up's waiting (the least wall less the CPU of a trivial run),
+which is what the run would take alone on its cores.
 The optimize jobs' candidates are not a sweep: `check` estimates their grid or single point,
 and the table shows the measured `pagoda run` of that point set (what `check` describes).
 
@@ -89,10 +92,16 @@ def main():
     ap.add_argument("jobs", nargs="*")
     args = ap.parse_args()
     jobs = args.jobs or sorted(glob.glob(os.path.join("jobs", "*.cfg")))
+    # the start-up's waiting (MPI's singleton start, the file system), which CPU time does
+    # not see: the least wall less the median CPU of 5 runs of a 1-point job of 20 steps
+    starts = [measure(os.path.join("bench", "cost_points.cfg"), [], args.ranks, 1) for _ in range(5)]
+    wait = max(0.0, min(w for w, _ in starts) - sorted(c for _, c in starts)[2])
     print(f"{args.ranks} rank(s) x {args.threads} thread(s); load average before: {open('/proc/loadavg').read().split()[0]}\n")
-    print("| job | shrunk with | estimate s | measured wall s | CPU s per worker | wall / estimate | CPU / estimate |")
-    print("|---|---|---:|---:|---:|---:|---:|")
-    ratios, wall_ratios = [], []
+    print(f"start-up wait (least wall - median CPU of 5 runs of bench/cost_points.cfg): {wait:.3g} s\n")
+    print("| job | shrunk with | estimate s | measured wall s | CPU s per worker | wall / estimate | CPU / estimate "
+          "| (CPU + wait) / estimate |")
+    print("|---|---|---:|---:|---:|---:|---:|---:|")
+    ratios, wall_ratios, loaded_ratios = [], [], []
     for job in jobs:
         info = check(job, [], args.ranks, args.threads)
         if not info:
@@ -106,14 +115,18 @@ def main():
             continue
         ratios.append(cpu / info["seconds"])
         wall_ratios.append(wall / info["seconds"])
+        loaded_ratios.append((cpu + wait) / info["seconds"])
         print(f"| {os.path.basename(job)} | {' '.join('`' + s + '`' for s in sets) or '—'} | {info['seconds']:.3g}"
               f"{'' if info['measured'] else ' (fallback)'} | {wall:.3g} | {cpu:.3g} | {wall_ratios[-1]:.2f} | "
-              f"{ratios[-1]:.2f} |", flush=True)
+              f"{ratios[-1]:.2f} | {loaded_ratios[-1]:.2f} |", flush=True)
     if ratios:
         inside = sum(1 for r in ratios if 0.7 <= r <= 1.3)
         inside_w = sum(1 for r in wall_ratios if 0.7 <= r <= 1.3)
+        inside_l = sum(1 for r in loaded_ratios if 0.7 <= r <= 1.3)
         print(f"\nCPU: {inside} of {len(ratios)} within +-30 % (ratios {min(ratios):.2f} .. {max(ratios):.2f}); "
               f"wall: {inside_w} of {len(wall_ratios)} (ratios {min(wall_ratios):.2f} .. {max(wall_ratios):.2f}); "
+              f"CPU + wait: {inside_l} of {len(loaded_ratios)} (ratios {min(loaded_ratios):.2f} .. "
+              f"{max(loaded_ratios):.2f}); "
               f"load average after: {open('/proc/loadavg').read().split()[0]}")
 
 

@@ -143,3 +143,59 @@ def test_per_point_cost_of_the_model_replaces_the_generic_one(tmp_path):
     total, integration = reference(2, 1)
     got = float(re.search(r"about ([0-9.e+-]+) s \(integration", proc.stdout).group(1))
     assert got == pytest.approx(total - POINT * 3 + 0.5 * 3, rel=5e-3)
+
+
+# The pendulum with 0 and 2 branches (docs/models.md 12: angles and rates of the column and
+# each branch, the column's and the branches' dissipation and the load's work: 2 (n + 1) + 3
+# states, plus the Kanai-Tajimi filter's 2), so the two points have 7 and 11 states.
+PENDULUM_JOB = """\
+job: { name = "estimate-branches"; model = "pendulum_branch"; seed = 5; realizations = 40; block = 16;
+       dt = 0.01; duration = 2.0; output_every = 10; };
+model: { branches = 0; branch = { length = 0.4; mass = 0.2; K = 0.1; C = 0.1; }; };
+excitation: { type = "kanai_tajimi"; units = "SI"; S0 = 0.02; omega_g = 9.42477796; zeta_g = 0.4; };
+output: { per_realization = false; samples = 0; };
+sweep: { branches = [0, 2]; };
+"""
+BRANCHES = [0, 2]
+N_REF, MARGINAL, SETUP_STEP = 7, 9.0e-6, 1.0e-3
+
+
+def pendulum_states(branches):
+    return 2 * (branches + 1) + 3 + 2
+
+
+@pytest.mark.quick
+def test_cost_follows_the_state_dimension_and_the_setup_the_steps(tmp_path):
+    """A point with more states than n_ref costs COST x n_ref + MARGINAL x (n - n_ref) per
+    lane-step, one at or below it COST x n; the plan's set-up costs SETUP_STEP per step of
+    every point, on every rank (each builds the whole plan)."""
+    (tmp_path / JOB).write_text(PENDULUM_JOB)
+    i = isa(tmp_path)
+    f = tmp_path / "costs.txt"
+    key = "pendulum_branch/kanai_tajimi"
+    f.write_text(f"{i} startup {STARTUP}\n{i} startup_mpirun {STARTUP_MPI}\n{i} point {POINT}\n{i} {key} {COST}\n"
+                 f"{i} {key}/step {PER_STEP}\n{i} {key}/n_ref {N_REF}\n{i} {key}/marginal {MARGINAL}\n"
+                 f"{i} {key}/setup_step {SETUP_STEP}\n")
+    for ranks in (1, 2):
+        proc = estimate(tmp_path, f, "--ranks", str(ranks), "--threads", "1")
+        assert proc.returncode == 0, proc.stderr
+        assert "state dimension over the points: 7 (point 0) to 11 (point 1)" in proc.stdout
+        items = []
+        for b in BRANCHES:
+            n = pendulum_states(b)
+            lane = COST * n if n <= N_REF else COST * N_REF + MARGINAL * (n - N_REF)
+            items += [STEPS * (PER_STEP + lane * lanes) for lanes in LANES_PADDED]
+        workers = [0.0] * ranks
+        for c in items:
+            heapq.heapreplace(workers, workers[0] + c)
+        setup = SETUP_STEP * STEPS * len(BRANCHES)
+        total = (STARTUP_MPI if ranks > 1 else STARTUP) + setup + max(workers) + POINT * -(-len(BRANCHES) // ranks)
+        m = re.search(r"about ([0-9.e+-]+) s \(integration ([0-9.e+-]+) s, start-up [0-9.e+-]+ s, "
+                      r"set-up ([0-9.e+-]+) s", proc.stdout)
+        assert m, proc.stdout
+        assert float(m.group(2)) == pytest.approx(max(workers), rel=5e-3)
+        assert float(m.group(3)) == pytest.approx(setup, rel=5e-3)
+        assert float(m.group(1)) == pytest.approx(total, rel=5e-3)
+    # the 2-branch point alone would cost, with the proportional model, COST x 11 per
+    # lane-step: the marginal cost must make a difference the test can see
+    assert COST * N_REF + MARGINAL * 4 > 1.5 * COST * 11
