@@ -61,7 +61,8 @@ def check(job, sets=()):
                 lo_state=int(rng.group(1)), lo_point=int(rng.group(2)), hi_state=int(rng.group(3)),
                 hi_point=int(rng.group(4)),
                 realizations=int(r.group(1)), n_points=int(p.group(1)),
-                block=int(r.group(3)), n_steps=int(s.group(1)), dt=float(s.group(2)), text=out.stdout)
+                block=int(r.group(3)), n_steps=int(s.group(1)), dt=float(s.group(2)), text=out.stdout,
+                records=bool(re.search(r"excitation: [0-9.e+-]+ MB per realization", out.stdout)))
 
 
 def check_cpu(job, sets):
@@ -128,6 +129,11 @@ def model_cost(job, info, target_seconds, repeat, startup_cpu, check_floor):
     setup_step (the plan's set-up per step of each point), point (a point's setup when the
     job integrates next to nothing), and what was measured (lanes, steps)."""
     lanes = min(info["realizations"], info["block"])
+    if lanes >= QUANTUM and not info["records"]:
+        # a block of at least 128 lanes (or the job's block): the difference from one
+        # quantum then stands out of the noise of a shared machine, so the per-block-step
+        # cost that a larger block amortises is seen
+        lanes = max(lanes, min(info["block"], 128))
     n, lo, k = info["lo_state"], info["lo_point"], info["substeps"]
     P = info["n_points"]
     pts = f"{lo}:{lo + 1}"
@@ -144,6 +150,12 @@ def model_cost(job, info, target_seconds, repeat, startup_cpu, check_floor):
         shrunk, probe_steps = [], info["n_steps"]
         _, _, rate = run(job, sets, points=pts)
     steps = min(info["n_steps"], max(probe_steps, int(target_seconds * rate / (lanes * k))))
+    if info["records"]:
+        # an excitation that keeps each realization's records (buffeting: 8 n M bytes per
+        # lane, M following the duration): reading them costs more per step the longer they
+        # are (289 MB per block of 64 at 300 s), so it is measured at the job's own duration,
+        # from whole runs (a run of half the duration would read shorter records)
+        steps = info["n_steps"]
     shrunk = [f"job.duration={steps * info['dt']!r}"]
     half = [f"job.duration={(steps // 2) * info['dt']!r}"]
     out = dict(lanes=lanes, steps=steps * k, n_state=n, point_index=lo, cost=0.0, per_step=0.0, setup_step=0.0,
@@ -172,7 +184,7 @@ def model_cost(job, info, target_seconds, repeat, startup_cpu, check_floor):
         p = f"{point}:{point + 1}"
         full = statistics.median(run(job, base + shrunk, points=p)[0] for _ in range(repeat))
         direct = max(0.0, full - startup_cpu - out["setup_step"] * P * steps * k) / (steps * k)
-        if steps < 20:  # too short to difference
+        if steps < 20 or info["records"]:  # too short to difference, or records that follow the duration
             return direct
         part = statistics.median(run(job, base + half, points=p)[0] for _ in range(repeat))
         slope = (full - part) / ((steps - steps // 2) * k) - out["setup_step"] * P
@@ -262,9 +274,16 @@ def main():
                  f"{isa} point {per_point:.4g}   # CPU s per design point: setup, merge, write (bench/cost_points.cfg)"]
     kept = []
     if os.path.exists(args.output):
+        # other ISA paths' lines, and, when only some jobs were measured, this path's lines
+        # of the pairs not measured now
+        def keep(ln):
+            f = ln.split()
+            if f[0] != isa:
+                return True
+            pair = "/".join(f[1].split("/")[:2])
+            return bool(args.jobs) and "/" in f[1] and pair not in seen
         with open(args.output) as f:
-            kept = [ln.rstrip("\n") for ln in f
-                    if ln.strip() and not ln.startswith("#") and ln.split()[0] != isa]
+            kept = [ln.rstrip("\n") for ln in f if ln.strip() and not ln.startswith("#") and keep(ln)]
     with open(args.output, "w") as f:
         f.write("# pagoda's measured costs, per ISA path: ISA_PATH KEY SECONDS (KEY: startup, startup_mpirun,\n"
                 "# point, model/excitation in seconds per lane-step per state dimension, model/excitation/step\n"
