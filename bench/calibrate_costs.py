@@ -11,8 +11,9 @@ dimension, seconds per lane-step per state dimension (lanes padded to the noise 
 the lane loops run them) and seconds per block-step besides, from a block of
 min(realizations, block) lanes and one of 16 lanes, each as the difference of a run of about
 --target-seconds and of one half as long (start-up and the write cancel; the set-up's share
-of the difference is taken out), on that point alone (--points); (3) when another point has
-a larger state dimension (the pendulum's or the pagoda's branches), the same block there:
+of the difference is taken out), on that point alone (--points); (3) when another point of the
+pair's shipped jobs has a larger state dimension (the pendulum's or the pagoda's branches,
+the coupled MR form), the same block at the point of the largest:
 the cost per lane-step of each state dimension beyond the first point's (/n_ref, /marginal).
 Then the process start-up (a 1-point
 run of bench/cost_points.cfg, alone and under `mpirun -n 2`: wall seconds, the least of
@@ -121,20 +122,25 @@ def padded(lanes):
     return (lanes + QUANTUM - 1) // QUANTUM * QUANTUM
 
 
-def model_cost(job, info, target_seconds, repeat, startup_cpu, check_floor):
+def model_cost(job, info, target_seconds, repeat, startup_cpu, check_floor, hi_job=None, at=None):
     """The pair's costs on the job, as a dict: cost (seconds per lane-step per state
     dimension at the point of the smallest state dimension), per_step (seconds per
     block-step besides), n_ref and marginal (when another point has a larger state
     dimension: the cost per lane-step per state dimension beyond n_ref, measured there),
     setup_step (the plan's set-up per step of each point), point (a point's setup when the
-    job integrates next to nothing), and what was measured (lanes, steps)."""
+    job integrates next to nothing), and what was measured (lanes, steps).
+    hi_job: (job, info) of the pair's point of the largest state dimension over the shipped
+    jobs (default this job's). at: (point, lanes): only the CPU seconds per step of a block
+    of that many lanes at that point, less the set-up's share."""
     lanes = min(info["realizations"], info["block"])
-    if lanes >= QUANTUM and not info["records"]:
+    if at:
+        lanes = at[1]
+    elif lanes >= QUANTUM and not info["records"]:
         # a block of at least 128 lanes (or the job's block): the difference from one
         # quantum then stands out of the noise of a shared machine, so the per-block-step
         # cost that a larger block amortises is seen
         lanes = max(lanes, min(info["block"], 128))
-    n, lo, k = info["lo_state"], info["lo_point"], info["substeps"]
+    n, lo, k = info["lo_state"], (at[0] if at else info["lo_point"]), info["substeps"]
     P = info["n_points"]
     pts = f"{lo}:{lo + 1}"
     # steps here are the job's (job.duration / job.dt); the point steps substeps times as
@@ -192,6 +198,8 @@ def model_cost(job, info, target_seconds, repeat, startup_cpu, check_floor):
         return slope if slope > 0.2 * direct else direct
 
     t_big = seconds_per_step(lanes, lo)
+    if at:
+        return t_big
     out["cost"] = t_big / (n * padded(lanes))
     if padded(lanes) > QUANTUM:
         # one noise quantum of lanes (the lane loops run 1 realization as 16 too, but the
@@ -201,14 +209,16 @@ def model_cost(job, info, target_seconds, repeat, startup_cpu, check_floor):
         st = t_small - c * n * QUANTUM
         if c > 0 and st >= 0:
             out["cost"], out["per_step"] = c, st
-    if info["hi_state"] > n:
-        # the point of the largest state dimension, at the same lanes: its cost per lane-step
-        hi = info["hi_point"]
-        t_hi = seconds_per_step(lanes, hi)
+    job_h, info_h = hi_job or (job, info)
+    if info_h["hi_state"] > n:
+        # the point of the largest state dimension, at the same lanes (its own job's steps):
+        # its cost per lane-step
+        hi = info_h["hi_point"]
+        t_hi = model_cost(job_h, info_h, target_seconds, repeat, startup_cpu, check_floor, at=(hi, lanes))
         lane_hi = (t_hi - out["per_step"]) / padded(lanes)
         out["n_ref"] = n
-        out["marginal"] = max(0.0, (lane_hi - out["cost"] * n) / (info["hi_state"] - n))
-        out["hi"] = (hi, info["hi_state"])
+        out["marginal"] = max(0.0, (lane_hi - out["cost"] * n) / (info_h["hi_state"] - n))
+        out["hi"] = (f"{job_h} point {hi}", info_h["hi_state"])
     return out
 
 
@@ -246,14 +256,21 @@ def main():
     seen = set()
     # the sweeps first, then the optimize jobs for pairs no sweep has (sdof/kanai_tajimi)
     jobs = sorted(args.jobs or glob.glob(os.path.join("jobs", "*.cfg")), key=lambda j: (os.path.basename(j).startswith("optimize_"), j))
+    infos = {job: check(job) for job in jobs}
+    # per pair, the job whose points reach the largest state dimension (the first on a tie)
+    widest = {}
+    for job, inf in infos.items():
+        if inf and (inf["key"] not in widest or inf["hi_state"] > widest[inf["key"]][1]["hi_state"]):
+            widest[inf["key"]] = (job, inf)
     for job in jobs:
         # the first point alone: the pair's cost, not the sweep's
-        info_j = check(job)
+        info_j = infos[job]
         if not info_j or info_j["key"] in seen:
             continue
         seen.add(info_j["key"])
         try:
-            c = model_cost(job, info_j, args.target_seconds, args.repeat, statistics.median(one), check_floor)
+            c = model_cost(job, info_j, args.target_seconds, args.repeat, statistics.median(one), check_floor,
+                           hi_job=widest[info_j["key"]])
         except RuntimeError as e:
             print(f"calibrate_costs: {job}: {e}", file=sys.stderr)
             continue
@@ -264,7 +281,7 @@ def main():
         lines.append(f"{isa} {key}/step {c['per_step']:.4g}")
         if c["marginal"] is not None:
             lines.append(f"{isa} {key}/n_ref {c['n_ref']}")
-            lines.append(f"{isa} {key}/marginal {c['marginal']:.4g}   # point {c['hi'][0]}, {c['hi'][1]} states")
+            lines.append(f"{isa} {key}/marginal {c['marginal']:.4g}   # {c['hi'][0]}, {c['hi'][1]} states")
         if c["setup_step"] > 0:
             lines.append(f"{isa} {key}/setup_step {c['setup_step']:.4g}   # CPU s of pagoda check per point-step")
         if c["point"] is not None:
