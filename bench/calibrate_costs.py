@@ -167,20 +167,22 @@ def model_cost(job, info, target_seconds, repeat, startup_cpu, check_floor, hi_j
     out = dict(lanes=lanes, steps=steps * k, n_state=n, point_index=lo, cost=0.0, per_step=0.0, setup_step=0.0,
                n_ref=None, marginal=None, point=None, hi=None)
 
+    # the plan's set-up: every run builds every point's plan, whichever points it
+    # integrates; `pagoda check` does just that. Below check_floor (noise) it is nothing.
+    as_run = sets + (shrunk if info["n_steps"] * k >= 20 else [])
+    setup = statistics.median(check_cpu(job, as_run) for _ in range(repeat)) - check_floor
+    if setup > 0.05:
+        out["setup_step"] = setup / (P * steps * k)
+
     if info["n_steps"] * k < 20:
-        # nothing to integrate to speak of (a damping map): the point's cost is its setup,
-        # the difference of 1 and of 1 + m points (the job's own one-time setup cancels)
-        m = min(40, info["n_points"] - 1)
+        # nothing to integrate to speak of (a damping map): the point's cost is its plan's
+        # set-up (the complex modes: setup_step above, from `check`) and what a run adds per
+        # point integrated, the difference of 1 and of 1 + m points (the set-up cancels)
+        m = min(2000, info["n_points"] - 1)  # all of them: a few ms each, lost in the noise over 40
         one = statistics.median(run(job, sets)[0] for _ in range(repeat))
         more = statistics.median(run(job, sets, points=f"0:{m + 1}")[0] for _ in range(repeat)) if m > 0 else one
         out["point"] = max(0.0, (more - one) / m if m > 0 else one - startup_cpu)
         return out
-
-    # the plan's set-up: every run builds every point's plan, whichever points it
-    # integrates; `pagoda check` does just that. Below check_floor (noise) it is nothing.
-    setup = statistics.median(check_cpu(job, sets + shrunk) for _ in range(repeat)) - check_floor
-    if setup > 0.05:
-        out["setup_step"] = setup / (P * steps * k)
 
     def seconds_per_step(r, point):
         """CPU seconds per step of a block of r lanes at the point: the difference of runs
