@@ -2,8 +2,8 @@
 them to the cost file (default bench/costs.txt, which `cmake --install` installs as
 <prefix>/share/pagoda/costs.txt; PAGODA_COST_FILE chooses another at run time).
 
-Per (model, excitation) of the shipped jobs, on the first job that has the pair, in CPU
-seconds of the process tree: (1) the plan's set-up, as the CPU time of `pagoda check` (which
+Per (model, excitation) of the shipped jobs, on the job whose points reach the pair's
+smallest state dimension (the first such), in CPU seconds of the process tree: (1) the plan's set-up, as the CPU time of `pagoda check` (which
 builds every point's plan, as every rank of a run does, and integrates nothing) less that of
 a trivial job, per step of every point (the buffeting records' cross-spectra are factored at
 a number of frequencies that follows the duration); (2) at the point of the smallest state
@@ -259,16 +259,20 @@ def main():
     # the sweeps first, then the optimize jobs for pairs no sweep has (sdof/kanai_tajimi)
     jobs = sorted(args.jobs or glob.glob(os.path.join("jobs", "*.cfg")), key=lambda j: (os.path.basename(j).startswith("optimize_"), j))
     infos = {job: check(job) for job in jobs}
-    # per pair, the job whose points reach the largest state dimension (the first on a tie)
-    widest = {}
+    # per pair, the job whose points reach the smallest state dimension and the one whose
+    # points reach the largest (the first on a tie): the cost is measured at the first, the
+    # marginal cost of a state dimension at the second
+    narrowest, widest = {}, {}
     for job, inf in infos.items():
+        if inf and (inf["key"] not in narrowest or inf["lo_state"] < narrowest[inf["key"]][1]["lo_state"]):
+            narrowest[inf["key"]] = (job, inf)
         if inf and (inf["key"] not in widest or inf["hi_state"] > widest[inf["key"]][1]["hi_state"]):
             widest[inf["key"]] = (job, inf)
-    for job in jobs:
-        # the first point alone: the pair's cost, not the sweep's
-        info_j = infos[job]
-        if not info_j or info_j["key"] in seen:
+    for first in jobs:
+        # the one point alone: the pair's cost, not the sweep's
+        if not infos[first] or infos[first]["key"] in seen:
             continue
+        job, info_j = narrowest[infos[first]["key"]]
         seen.add(info_j["key"])
         try:
             c = model_cost(job, info_j, args.target_seconds, args.repeat, statistics.median(one), check_floor,
