@@ -2,12 +2,20 @@
 them to the cost file (default bench/costs.txt, which `cmake --install` installs as
 <prefix>/share/pagoda/costs.txt; PAGODA_COST_FILE chooses another at run time).
 
-Per (model, excitation) of the shipped jobs: seconds per lane-step per state dimension
-(lanes padded to the noise quantum, as the lane loops run them) and seconds per block-step
-besides, from pagoda's own integration rate on the first point of the first job that has
-the pair, with one block of realizations and with one realization, each as the difference
-of the CPU seconds of a run of about --target-seconds and of one half as long (start-up,
-setup and the write cancel; the cost per step does not depend on the duration). Then the process start-up (a 1-point
+Per (model, excitation) of the shipped jobs, on the job whose points reach the pair's
+smallest state dimension (the first such), in CPU seconds of the process tree: (1) the plan's set-up, as the CPU time of `pagoda check` (which
+builds every point's plan, as every rank of a run does, and integrates nothing) less that of
+a trivial job, per step of every point (the buffeting records' cross-spectra are factored at
+a number of frequencies that follows the duration); (2) at the point of the smallest state
+dimension, seconds per lane-step per state dimension (lanes padded to the noise quantum, as
+the lane loops run them) and seconds per block-step besides, from a block of
+min(realizations, block) lanes and one of 16 lanes, each as the difference of a run of about
+--target-seconds and of one half as long (start-up and the write cancel; the set-up's share
+of the difference is taken out), on that point alone (--points); (3) when another point of the
+pair's shipped jobs has a larger state dimension (the pendulum's or the pagoda's branches,
+the coupled MR form), the same block at the point of the largest:
+the cost per lane-step of each state dimension beyond the first point's (/n_ref, /marginal).
+Then the process start-up (a 1-point
 run of bench/cost_points.cfg, alone and under `mpirun -n 2`: wall seconds, the least of
 5 runs, since it is mostly waiting) and the fixed cost per design point (400 tiny points
 of the same job). The other figures are medians of --repeat runs, on 1 rank x 1 thread,
@@ -17,7 +25,7 @@ time measures them too, while a run alone on its cores takes its CPU time.
 Lines of the file: ISA_PATH KEY SECONDS. Lines of other ISA paths are kept, so one file
 holds the paths a binary with runtime dispatch can take (run it once per path). Usage,
 from the top of the repository after scripts/build (scripts/calibrate-costs wraps it):
-    /usr/bin/python3 bench/calibrate_costs.py [-o bench/costs.txt] [--repeat 3]"""
+    /usr/bin/python3 bench/calibrate_costs.py [-o bench/costs.txt] [--repeat 3] [JOB...]"""
 import argparse
 import glob
 import os
@@ -47,11 +55,24 @@ def check(job, sets=()):
     r = re.search(r"realizations per point: (\d+), in (\d+) blocks of up to (\d+)", out.stdout)
     p = re.search(r"design points: (\d+)", out.stdout)
     s = re.search(r"steps: (\d+) of ([0-9.e+-]+) (s|tau)", out.stdout)
-    if not (m and r and s):
+    rng = re.search(r"state dimension over the points: (\d+) \(point (\d+)\) to (\d+) \(point (\d+)\)", out.stdout)
+    if not (m and r and s and rng):
         return None
     return dict(key=m.group(1), n_state=int(m.group(2)), substeps=int(m.group(3)), isa=m.group(4),
+                lo_state=int(rng.group(1)), lo_point=int(rng.group(2)), hi_state=int(rng.group(3)),
+                hi_point=int(rng.group(4)),
                 realizations=int(r.group(1)), n_points=int(p.group(1)),
-                block=int(r.group(3)), n_steps=int(s.group(1)), dt=float(s.group(2)), text=out.stdout)
+                block=int(r.group(3)), n_steps=int(s.group(1)), dt=float(s.group(2)), text=out.stdout,
+                records=bool(re.search(r"excitation: [0-9.e+-]+ MB per realization", out.stdout)))
+
+
+def check_cpu(job, sets):
+    """CPU seconds of `pagoda check`: it builds the plan of every point, as every rank of a
+    run does before integrating, and integrates nothing."""
+    cmd = [PAGODA, "check", job, "--threads", "1"] + [a for s in sets for a in ("--set", s)]
+    c0 = children_cpu()
+    subprocess.run(cmd, cwd=ROOT, env=ENV, capture_output=True, text=True, check=True)
+    return children_cpu() - c0
 
 
 def children_cpu():
@@ -101,62 +122,106 @@ def padded(lanes):
     return (lanes + QUANTUM - 1) // QUANTUM * QUANTUM
 
 
-def model_cost(job, info, target_seconds, repeat, startup_cpu):
-    """(seconds per lane-step per state dimension, seconds per block-step besides, lanes,
-    steps) on the job's first point: a block of min(realizations, block) lanes and, when
-    that is more than one noise quantum, a block of one realization, both over the same
-    steps; their difference separates the per-lane cost from the per-step one."""
+def model_cost(job, info, target_seconds, repeat, startup_cpu, check_floor, hi_job=None, at=None):
+    """The pair's costs on the job, as a dict: cost (seconds per lane-step per state
+    dimension at the point of the smallest state dimension), per_step (seconds per
+    block-step besides), n_ref and marginal (when another point has a larger state
+    dimension: the cost per lane-step per state dimension beyond n_ref, measured there),
+    setup_step (the plan's set-up per step of each point), point (a point's setup when the
+    job integrates next to nothing), and what was measured (lanes, steps).
+    hi_job: (job, info) of the pair's point of the largest state dimension over the shipped
+    jobs (default this job's). at: (point, lanes): only the CPU seconds per step of a block
+    of that many lanes at that point, less the set-up's share."""
     lanes = min(info["realizations"], info["block"])
-    n = info["n_state"]
+    if at:
+        lanes = at[1]
+    elif lanes >= QUANTUM and not info["records"]:
+        # a block of at least 128 lanes (or the job's block): the difference from one
+        # quantum then stands out of the noise of a shared machine, so the per-block-step
+        # cost that a larger block amortises is seen
+        lanes = max(lanes, min(info["block"], 128))
+    n, lo, k = info["lo_state"], (at[0] if at else info["lo_point"]), info["substeps"]
+    P = info["n_points"]
+    pts = f"{lo}:{lo + 1}"
     # steps here are the job's (job.duration / job.dt); the point steps substeps times as
     # often (job.steps_per_period), which the rate and the costs count.
     # A first short run gives the rate; then runs of about target_seconds
-    k = info["substeps"]
     probe_steps = min(info["n_steps"], max(20, int(2e5 / (lanes * k))))
     shrunk = [f"job.duration={probe_steps * info['dt']!r}"] if probe_steps < info["n_steps"] else []
     # output.samples = 0: a job's sample histories need as many realizations
     sets = [f"job.realizations={lanes}", "output.samples=0"]
     try:
-        _, _, rate = run(job, sets + shrunk)
+        _, _, rate = run(job, sets + shrunk, points=pts)
     except RuntimeError:
         shrunk, probe_steps = [], info["n_steps"]
-        _, _, rate = run(job, sets)
+        _, _, rate = run(job, sets, points=pts)
     steps = min(info["n_steps"], max(probe_steps, int(target_seconds * rate / (lanes * k))))
+    if info["records"]:
+        # an excitation that keeps each realization's records (buffeting: 8 n M bytes per
+        # lane, M following the duration): reading them costs more per step the longer they
+        # are (289 MB per block of 64 at 300 s), so it is measured at the job's own duration,
+        # from whole runs (a run of half the duration would read shorter records)
+        steps = info["n_steps"]
     shrunk = [f"job.duration={steps * info['dt']!r}"]
-
     half = [f"job.duration={(steps // 2) * info['dt']!r}"]
+    out = dict(lanes=lanes, steps=steps * k, n_state=n, point_index=lo, cost=0.0, per_step=0.0, setup_step=0.0,
+               n_ref=None, marginal=None, point=None, hi=None)
 
-    def seconds_per_step(r):
-        whole = statistics.median(run(job, [f"job.realizations={r}", "output.samples=0"] + shrunk)[0]
-                                  for _ in range(repeat))
-        direct = max(0.0, whole - startup_cpu) / (steps * k)  # the run less the start-up
-        if steps < 20:  # too short to difference
+    # the plan's set-up: every run builds every point's plan, whichever points it
+    # integrates; `pagoda check` does just that. Below check_floor (noise) it is nothing.
+    as_run = sets + (shrunk if info["n_steps"] * k >= 20 else [])
+    setup = statistics.median(check_cpu(job, as_run) for _ in range(repeat)) - check_floor
+    if setup > 0.05:
+        out["setup_step"] = setup / (P * steps * k)
+
+    if info["n_steps"] * k < 20:
+        # nothing to integrate to speak of (a damping map): the point's cost is its plan's
+        # set-up (the complex modes: setup_step above, from `check`) and what a run adds per
+        # point integrated, the difference of 1 and of 1 + m points (the set-up cancels)
+        m = min(2000, info["n_points"] - 1)  # all of them: a few ms each, lost in the noise over 40
+        one = statistics.median(run(job, sets)[0] for _ in range(repeat))
+        more = statistics.median(run(job, sets, points=f"0:{m + 1}")[0] for _ in range(repeat)) if m > 0 else one
+        out["point"] = max(0.0, (more - one) / m if m > 0 else one - startup_cpu)
+        return out
+
+    def seconds_per_step(r, point):
+        """CPU seconds per step of a block of r lanes at the point: the difference of runs
+        of `steps` and of steps // 2 steps, so that start-up and the write cancel, less the
+        plan set-up's share of that difference (it follows the duration)."""
+        base = [f"job.realizations={r}", "output.samples=0"]
+        p = f"{point}:{point + 1}"
+        full = statistics.median(run(job, base + shrunk, points=p)[0] for _ in range(repeat))
+        direct = max(0.0, full - startup_cpu - out["setup_step"] * P * steps * k) / (steps * k)
+        if steps < 20 or info["records"]:  # too short to difference, or records that follow the duration
             return direct
-        """CPU seconds per step of a block of r lanes: the difference of runs of `steps` and
-        of steps // 2 steps, so that start-up, setup and the write cancel."""
-        full = [run(job, [f"job.realizations={r}", "output.samples=0"] + shrunk)[0] for _ in range(repeat)]
-        part = [run(job, [f"job.realizations={r}", "output.samples=0"] + half)[0] for _ in range(repeat)]
-        slope = (statistics.median(full) - statistics.median(part)) / ((steps - steps // 2) * k)
+        part = statistics.median(run(job, base + half, points=p)[0] for _ in range(repeat))
+        slope = (full - part) / ((steps - steps // 2) * k) - out["setup_step"] * P
         # a difference lost in the noise (runs of a fraction of a second): the direct figure
         return slope if slope > 0.2 * direct else direct
 
-    if info["n_steps"] * k < 20:
-        # nothing to integrate to speak of (a damping map): the point's cost is its setup,
-        # the difference of 1 and of 1 + m points (the job's own one-time setup cancels)
-        m = min(40, info["n_points"] - 1)
-        one = statistics.median(run(job, [f"job.realizations={lanes}", "output.samples=0"])[0] for _ in range(repeat))
-        more = statistics.median(run(job, [f"job.realizations={lanes}", "output.samples=0"], points=f"0:{m + 1}")[0]
-                                 for _ in range(repeat)) if m > 0 else one
-        return 0.0, 0.0, lanes, steps, max(0.0, (more - one) / m if m > 0 else one - startup_cpu)
-    t_big = seconds_per_step(lanes)
-    cost, per_step = t_big / (n * padded(lanes)), 0.0
+    t_big = seconds_per_step(lanes, lo)
+    if at:
+        return t_big
+    out["cost"] = t_big / (n * padded(lanes))
     if padded(lanes) > QUANTUM:
-        t_one = seconds_per_step(1)
-        c = (t_big - t_one) / (n * (padded(lanes) - QUANTUM))
-        s = t_one - c * n * QUANTUM
-        if c > 0 and s >= 0:
-            cost, per_step = c, s
-    return cost, per_step, lanes, steps, None
+        # one noise quantum of lanes (the lane loops run 1 realization as 16 too, but the
+        # per-realization work, the buffeting records, follows the realizations)
+        t_small = seconds_per_step(QUANTUM, lo)
+        c = (t_big - t_small) / (n * (padded(lanes) - QUANTUM))
+        st = t_small - c * n * QUANTUM
+        if c > 0 and st >= 0:
+            out["cost"], out["per_step"] = c, st
+    job_h, info_h = hi_job or (job, info)
+    if info_h["hi_state"] > n:
+        # the point of the largest state dimension, at the same lanes (its own job's steps):
+        # its cost per lane-step
+        hi = info_h["hi_point"]
+        t_hi = model_cost(job_h, info_h, target_seconds, repeat, startup_cpu, check_floor, at=(hi, lanes))
+        lane_hi = (t_hi - out["per_step"]) / padded(lanes)
+        out["n_ref"] = n
+        out["marginal"] = max(0.0, (lane_hi - out["cost"] * n) / (info_h["hi_state"] - n))
+        out["hi"] = (f"{job_h} point {hi}", info_h["hi_state"])
+    return out
 
 
 def main():
@@ -164,6 +229,7 @@ def main():
     ap.add_argument("-o", "--output", default=os.path.join(ROOT, "bench", "costs.txt"))
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--target-seconds", type=float, default=0.6)
+    ap.add_argument("jobs", nargs="*", help="calibrate on these jobs only (default: jobs/*.cfg)")
     args = ap.parse_args()
     if not os.path.exists(PAGODA):
         sys.exit(f"calibrate_costs: {PAGODA} is missing; run scripts/build first")
@@ -183,44 +249,69 @@ def main():
         one.append(run(points_job, [])[0])
         many.append(run(points_job, [], points=None)[0])
     startup, startup_mpi = min(start1), min(start2)
+    # what `pagoda check` costs with next to no plan to build: subtracted from the set-up
+    check_floor = statistics.median(check_cpu(points_job, []) for _ in range(args.repeat))
     per_point = max(0.0, (statistics.median(many) - statistics.median(one)) / 399.0)
     print(f"start-up {startup:.3g} s, under mpirun -n 2 {startup_mpi:.3g} s, per point {per_point:.3g} s",
           file=sys.stderr)
     lines = []
     seen = set()
     # the sweeps first, then the optimize jobs for pairs no sweep has (sdof/kanai_tajimi)
-    jobs = sorted(glob.glob(os.path.join("jobs", "*.cfg")), key=lambda j: (os.path.basename(j).startswith("optimize_"), j))
-    for job in jobs:
-        # the first point alone: the pair's cost, not the sweep's
-        info_j = check(job)
-        if not info_j or info_j["key"] in seen:
+    jobs = sorted(args.jobs or glob.glob(os.path.join("jobs", "*.cfg")), key=lambda j: (os.path.basename(j).startswith("optimize_"), j))
+    infos = {job: check(job) for job in jobs}
+    # per pair, the job whose points reach the smallest state dimension and the one whose
+    # points reach the largest (the first on a tie): the cost is measured at the first, the
+    # marginal cost of a state dimension at the second
+    narrowest, widest = {}, {}
+    for job, inf in infos.items():
+        if inf and (inf["key"] not in narrowest or inf["lo_state"] < narrowest[inf["key"]][1]["lo_state"]):
+            narrowest[inf["key"]] = (job, inf)
+        if inf and (inf["key"] not in widest or inf["hi_state"] > widest[inf["key"]][1]["hi_state"]):
+            widest[inf["key"]] = (job, inf)
+    for first in jobs:
+        # the one point alone: the pair's cost, not the sweep's
+        if not infos[first] or infos[first]["key"] in seen:
             continue
+        job, info_j = narrowest[infos[first]["key"]]
         seen.add(info_j["key"])
         try:
-            cost, per_step, lanes, steps, point_cost = model_cost(job, info_j, args.target_seconds, args.repeat,
-                                                                  statistics.median(one))
+            c = model_cost(job, info_j, args.target_seconds, args.repeat, statistics.median(one), check_floor,
+                           hi_job=widest[info_j["key"]])
         except RuntimeError as e:
             print(f"calibrate_costs: {job}: {e}", file=sys.stderr)
             continue
-        print(f"{info_j['key']}: {cost:.3g} s per lane-step per state dimension + {per_step:.3g} s per block-step "
-              f"({job}, {lanes} realizations x {steps * info_j['substeps']} steps, {info_j['n_state']} states)",
-              file=sys.stderr)
-        lines.append(f"{isa} {info_j['key']} {cost:.4g}   # {job}, point 0, {lanes} x {steps * info_j['substeps']}, "
-                     f"{info_j['n_state']} states")
-        lines.append(f"{isa} {info_j['key']}/step {per_step:.4g}")
-        if point_cost is not None:
-            lines.append(f"{isa} {info_j['key']}/point {point_cost:.4g}   # the point's setup: CPU s, (1 + m points - 1 point) / m")
+        key = info_j["key"]
+        where = f"{job}, point {c['point_index']}, {c['lanes']} x {c['steps']}, {c['n_state']} states"
+        print(f"{key}: {c}", file=sys.stderr)
+        lines.append(f"{isa} {key} {c['cost']:.4g}   # {where}")
+        lines.append(f"{isa} {key}/step {c['per_step']:.4g}")
+        if c["marginal"] is not None:
+            lines.append(f"{isa} {key}/n_ref {c['n_ref']}")
+            lines.append(f"{isa} {key}/marginal {c['marginal']:.4g}   # {c['hi'][0]}, {c['hi'][1]} states")
+        if c["setup_step"] > 0:
+            lines.append(f"{isa} {key}/setup_step {c['setup_step']:.4g}   # CPU s of pagoda check per point-step")
+        if c["point"] is not None:
+            lines.append(f"{isa} {key}/point {c['point']:.4g}   # the point's setup: CPU s, (1 + m points - 1 point) / m")
     lines[:0] = [f"{isa} startup {startup:.4g}   # wall s of a 1-point, 20-realization-step run, 1 rank (least of runs)",
                  f"{isa} startup_mpirun {startup_mpi:.4g}   # the same under mpirun -n 2",
                  f"{isa} point {per_point:.4g}   # CPU s per design point: setup, merge, write (bench/cost_points.cfg)"]
     kept = []
     if os.path.exists(args.output):
+        # other ISA paths' lines, and, when only some jobs were measured, this path's lines
+        # of the pairs not measured now
+        def keep(ln):
+            f = ln.split()
+            if f[0] != isa:
+                return True
+            pair = "/".join(f[1].split("/")[:2])
+            return bool(args.jobs) and "/" in f[1] and pair not in seen
         with open(args.output) as f:
-            kept = [ln.rstrip("\n") for ln in f
-                    if ln.strip() and not ln.startswith("#") and ln.split()[0] != isa]
+            kept = [ln.rstrip("\n") for ln in f if ln.strip() and not ln.startswith("#") and keep(ln)]
     with open(args.output, "w") as f:
         f.write("# pagoda's measured costs, per ISA path: ISA_PATH KEY SECONDS (KEY: startup, startup_mpirun,\n"
-                "# point, model/excitation in seconds per lane-step per state dimension, model/excitation/step\n# in seconds per block-step).\n"
+                "# point, model/excitation in seconds per lane-step per state dimension, model/excitation/step\n"
+                "# in seconds per block-step, /n_ref and /marginal: the cost per lane-step per state dimension\n"
+                "# beyond n_ref states, /setup_step: the plan's set-up per step of each point; src/run/estimate.h).\n"
                 f"# Written by bench/calibrate_costs.py on {time.strftime('%Y-%m-%d', time.gmtime())}, "
                 f"{cpu_name()}; regenerate with scripts/calibrate-costs.\n")
         for ln in kept + lines:
