@@ -170,9 +170,6 @@ PATH_ENV = {
     "baseline": dict(PAGODA_ISA="baseline", NUMBA_CPU_NAME="x86-64", NUMBA_CPU_FEATURES="+64bit,+sse,+sse2,+cx8,+fxsr,+mmx,+cmov",
                      NPY_DISABLE_CPU_FEATURES="SSSE3 SSE41 POPCNT SSE42 AVX F16C FMA3 AVX2 " + NUMPY_AVX512),
 }
-# the flags CMakeLists.txt compiles each path of the engine with (PAGODA_ISA_<path>_FLAGS)
-PATH_FLAGS = {"baseline": [], "avx2": ["-march=x86-64-v3", "-mprefer-vector-width=256"],
-              "avx512": ["-march=x86-64-v4", "-mprefer-vector-width=512"]}
 ASM_CHECK = """import re, sys
 sys.path.insert(0, "bench")
 import numpy as np
@@ -184,21 +181,11 @@ print(len(re.findall(r"%zmm", asm)), len(re.findall(r"%ymm", asm)))
 
 
 def rng_floor(path, tmp):
-    """ns per realization-step of the job's 4 Box-Muller normals on this path: bench_normals
-    built from the RNG sources with the path's flags (run_normals.py's recipe)."""
+    """bench_normals built from the RNG sources with the path's flags (run_normals.py's
+    recipe, the engine's flags of CMakeLists.txt): its Box-Muller line is the floor."""
     sys.path.insert(0, os.path.join(ROOT, "bench"))
-    import run_normals as rn
-    objs = []
-    for src in rn.RNG_SOURCES + rn.PLAIN_SOURCES:
-        obj = os.path.join(tmp, f"{path}_{os.path.basename(src)}.o")
-        fast = ["-ffast-math", "-fopenmp-simd"] if src in rn.RNG_SOURCES else []
-        subprocess.run(["gcc", "-std=c11", "-O3", *PATH_FLAGS[path], *fast, *rn.DEFINES, "-Isrc", "-c", src,
-                        "-o", obj], cwd=ROOT, check=True)
-        objs.append(obj)
-    exe = os.path.join(tmp, f"bench_normals_{path}")
-    subprocess.run(["gcc", "-std=c11", "-O3", *PATH_FLAGS[path], *rn.DEFINES, "-Isrc", "bench/bench_normals.c",
-                    *objs, "-o", exe, "-lm"], cwd=ROOT, check=True)
-    return exe
+    import run_normals
+    return run_normals.build(path, tmp)
 
 
 def per_path(paths, repeat):

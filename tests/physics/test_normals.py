@@ -11,6 +11,8 @@ build/tests next to the binary); every reference is computed here, independently
 * the two normals of one Philox block are uncorrelated;
 * the inverse CDF's quantiles against mpmath's erfinv at 40 digits, over the whole range
   and deep into both tails (|x| up to 1 - 2^-53, |z| = 8.29);
+* Box-Muller's circle point (cos, sin)(2 pi u2), an octant fold and fdlibm's polynomials,
+  against mpmath's cospi/sinpi in ulp over the whole circle and at every octant edge;
 * the ziggurat's table (src/core/normal_ziggurat_table.h): equal layer areas, closure.
 Decomposition invariance of every method is tests/unit/test_rng.c's."""
 import math
@@ -33,11 +35,16 @@ Z_LIMIT = 4.0
 P_LIMIT = 2 * stats.norm.sf(Z_LIMIT)  # 6.3e-5: the two-sided probability of |z| > 4
 
 
-def helper(*args, stdin=None):
-    if not HELPER.exists():
-        pytest.skip(f"{HELPER} is missing (built with the project: cmake --build build)")
-    out = subprocess.run([str(HELPER), *args], input=stdin, capture_output=True, text=True,
-                         check=True, timeout=300)
+def helper(*args, stdin=None, path="baseline"):
+    """The helper's output; `path` picks its copy for that vector path (tests/CMakeLists.txt:
+    normal_stats_avx2, normal_stats_avx512, the generators built with the path's flags)."""
+    exe = HELPER if path == "baseline" else HELPER.with_name(f"{HELPER.name}_{path}")
+    if not exe.exists():
+        pytest.skip(f"{exe} is missing (built with the project: cmake --build build)")
+    out = subprocess.run([str(exe), *args], input=stdin, capture_output=True, text=True, timeout=300)
+    if out.returncode == -4:  # SIGILL
+        pytest.skip(f"this CPU cannot run the {path} path")
+    assert out.returncode == 0, out.stderr
     return out.stdout
 
 
@@ -49,9 +56,12 @@ def normal_moment(k):
     return 0 if k % 2 else double_factorial(k - 1)
 
 
-@pytest.mark.parametrize("method", METHODS)
-def test_statistics_of_1e8_normals(method):
-    got = dict(line.split() for line in helper("stats", method, str(DRAWS)).splitlines())
+# every generator on the baseline path; the default also on the paths with FMA and wider
+# libmvec variants (the engine's avx2 and avx512 copies)
+@pytest.mark.parametrize("path,method", [*(("baseline", m) for m in METHODS),
+                                         ("avx2", "box_muller"), ("avx512", "box_muller")])
+def test_statistics_of_1e8_normals(path, method):
+    got = dict(line.split() for line in helper("stats", method, str(DRAWS), path=path).splitlines())
     n = int(got["n"])
     lines = []
     failures = []
@@ -159,6 +169,60 @@ def test_ziggurat_table_has_equal_layers():
     # f(X) was rounded from the exact X, here it is taken at the rounded X: the width's
     # half-ulp moves f by X^2 half-ulps
     assert all(abs(f[i] / float(phi(x[i])) - 1) < (1 + x[i] ** 2) * 2.3e-16 for i in range(257))
+
+
+def circle_words():
+    """Philox words for Box-Muller's circle point: a grid of 2^16 angles over the whole
+    circle (each with random low bits), both sides of every octant edge (the first and last
+    64 of each octant's 2^50 angles, where the fold and the sign and swap change) and 8000
+    random words."""
+    rng = random.Random(20261220)
+    words = [(g << 48) | rng.getrandbits(48) for g in range(1 << 16)]
+    for k in range(8):
+        for j in [*range(64), *range((1 << 50) - 64, 1 << 50)]:
+            words.append((((k << 50) | j) << 11) | rng.getrandbits(11))
+    return words + [rng.getrandbits(64) for _ in range(8000)]
+
+
+@pytest.fixture(scope="module")
+def circle_references():
+    """The words and, for each, mpmath's cos 2 pi u and sin 2 pi u at 30 digits, computed
+    once, each as (hi, lo, ulp): hi + lo the exact value to 2^-106, ulp the double spacing
+    at its magnitude (so each path's check is plain float arithmetic)."""
+    mp.mp.dps = 30
+    words = circle_words()
+    refs = []
+    for w in words:
+        u = (mp.mpf(w >> 11) + mp.mpf(0.5)) * mp.mpf(2) ** -53
+        pair = []
+        for exact in (mp.cospi(2 * u), mp.sinpi(2 * u)):
+            hi = float(exact)
+            pair.append((hi, float(exact - hi), math.ldexp(1.0, int(mp.floor(mp.log(abs(exact), 2))) - 52)))
+        refs.append(pair)
+    return words, refs
+
+
+@pytest.mark.parametrize("path", ["baseline", "avx2", "avx512"])
+def test_box_muller_circle_point_against_mpmath(circle_references, path):
+    """cos 2 pi u and sin 2 pi u, u = (i + 1/2) 2^-53 for the word's top 53 bits i, against
+    mpmath's cospi/sinpi at 30 digits (exact reduction), in ulp of the exact value, on each
+    path (FMA contraction changes the roundings). The bound 2 ulp is the evaluation's: the
+    angle (pi/4) t rounded once (at most 0.5 ulp in sin, 0.4 ulp in cos, where cos >= 0.7 on
+    the folded octant), fdlibm's polynomial (2^-58) and the rounding of its few terms (about
+    1 ulp). A wrong octant, sign or swap errs by 1e10 ulp or more; S1 changed in its 14th
+    digit (-0.16666666666666632 to -0.16666666666666) errs by 28 ulp."""
+    words, refs = circle_references
+    out = helper("circle", stdin="".join(f"{w:x}\n" for w in words), path=path).splitlines()
+    assert len(out) == len(words)
+    worst = {"cos": (0.0, 0), "sin": (0.0, 0)}
+    for w, line, ref in zip(words, out, refs):
+        for name, got, (hi, lo, ulp) in zip(("cos", "sin"), (float.fromhex(v) for v in line.split()), ref):
+            err = abs((got - hi) - lo) / ulp  # got - hi is exact: they are a few ulp apart
+            if err > worst[name][0]:
+                worst[name] = (err, w)
+    for name, (err, w) in worst.items():
+        print(f"\n{path}: box_muller {name}: max error {err:.3f} ulp over {len(words)} words (word {w:#018x})")
+    assert max(err for err, _ in worst.values()) < 2.0, worst
 
 
 @pytest.mark.parametrize("method", METHODS)
