@@ -1,0 +1,70 @@
+"""Step halving of the stiff MR damper at the MR jobs' step (issue #20 item 3), paired.
+
+jobs/mr_mf_sweep.cfg steps at dt = 1 ms with the exponential damper integration
+(docs/models.md 10). The issue's target: halving the step changes the sweep's statistics by
+less than 1 % at every MF. Checked here on common random numbers: the same Kanai-Tajimi
+records (spectral generator, deterministic per realization, so they do not depend on the
+step; rk4) at dt = 1 ms and 0.5 ms, the MF sweep's model (mode 1, x/L = 0.9, zeta_a = 0.762,
+1-kHz controller, V_max = 10 V). For each MF and each statistic (the mean over realizations
+of the peak of y_top, a_top, force and dissipated) the paired relative change
+    mean(p_1ms - p_0.5ms) / mean(p_0.5ms)
+must have its 95 % CI (+- 1.96 paired SE) inside +-1 %.
+
+* passive_on (no switching) meets it at MF = 9000 and 30000 (measured, 32 records of 12 s:
+  every change <= 8.7e-4, dissipated at 30000, CI +- 2e-5).
+* the semi-active Lyapunov law does NOT on main's scheme (measured: dissipated +3.9 % +- 0.4 %
+  at MF = 9000, +5.2 % +- 0.6 % at 30000; y_top +3.1 %, +4.1 %; a_top +0.8 %, +1.3 %), so that case
+  is an expected failure, strict: it turns into a failure the day the scheme meets the
+  target, and the xfail must then go. docs/models.md 10 ("Step halving under the bang-bang
+  law") says what was measured and why it is not yet fixed.
+"""
+import math
+
+import h5py
+import numpy as np
+import pytest
+
+import pagoda_physics as pp
+
+MFS = [9000.0, 30000.0]
+OBS = ("y_top", "a_top", "force", "dissipated")
+R, DURATION = 32, 12.0
+
+
+def run(tmp_path, control, dt, name):
+    job = dict(
+        job=dict(name=name, model="timoshenko_mr", seed=20170310, realizations=R, dt=dt, duration=DURATION,
+                 output_every=1, integrator="rk4", common_random_numbers=True),
+        model=dict(form="single_mode", modes=3, mode=1, position=0.9, zeta_a=0.762, control=control,
+                   control_period=0.001, damper=dict(V_max=10.0)),
+        excitation=dict(type="kanai_tajimi", S0=0.02, omega_g=3 * math.pi, zeta_g=0.4,
+                        envelope=dict(type="shinozuka_sato", beta1=0.1, beta2=0.2),
+                        generator=dict(type="spectral")),
+        sweep=dict(MF=MFS),
+        output=dict(per_realization=True, samples=0, divergence_bound=1.0e6))
+    out = pp.run_job(tmp_path, job, name)
+    with h5py.File(out, "r") as f:
+        return {o: np.asarray(f[f"/results/{o}/peak"][:, :]) for o in OBS}
+
+
+@pytest.mark.parametrize("control", [
+    "passive_on",
+    pytest.param("lyapunov", marks=pytest.mark.xfail(
+        strict=True, reason="bang-bang law at MF >= 3000: step halving changes dissipated by 3-5 % "
+                            "(docs/models.md 10); not fixed yet")),
+])
+def test_halving_the_step_changes_every_mean_peak_below_one_percent(tmp_path, control):
+    coarse = run(tmp_path, control, 0.001, f"{control}_1ms")
+    fine = run(tmp_path, control, 0.0005, f"{control}_05ms")
+    worst = 0.0
+    for k, MF in enumerate(MFS):
+        for o in OBS:
+            a, b = coarse[o][k], fine[o][k]
+            assert a.shape == (R,) and np.all(np.isfinite(a)) and np.all(np.isfinite(b))
+            d = a - b
+            rel = d.mean() / b.mean()
+            ci = 1.96 * d.std(ddof=1) / math.sqrt(R) / abs(b.mean())
+            print(f"{control}, MF = {MF:g}: mean peak {o} {b.mean():.5g}; 1 ms -> 0.5 ms changes it by "
+                  f"{rel:+.2e} +- {ci:.1e}")
+            worst = max(worst, abs(rel) + ci)
+    assert worst < 0.01
