@@ -41,8 +41,18 @@ void pg_srk_step_exponential(const pg_srk_table *tab, const pg_sde *sde, const p
         const double c = last ? 1.0 : pg_srk_node(tab, s);
         if (s > 0)
             lin->phi1(lin->ctx, x, c * h, xs, lanes, stride);
-        if (last)
+        if (last) {
+            if (lin->phi2 && tab->stages > 1) {
+                int m = 1;
+                for (int j = 2; j < tab->stages; ++j)
+                    if (pg_srk_node(tab, j) > pg_srk_node(tab, m))
+                        m = j;
+                const double cm = pg_srk_node(tab, m);
+                if (cm > 0.0)
+                    lin->phi2(lin->ctx, x, h, w->k, w->k + m * stage_size, 1.0 / cm, xs, lanes, stride);
+            }
             break;
+        }
         double *restrict ks = w->k + s * stage_size;
         sde->drift(sde->ctx, t + c * h, xs, ks, lanes, stride);
         for (int i = 0; i < n; ++i) {

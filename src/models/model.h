@@ -87,6 +87,10 @@ typedef struct pg_model_type {
     void (*stiff_phi1)(const pg_model *m, const double *x0, double ch, double *xs, int lanes, int stride);
     void (*stiff_remove)(const pg_model *m, const double *x0, double h, const double *xj, double *k,
                          int lanes, int stride);
+    /* optional, with them: xs <- xs + scale (phi2(hL) - phi1(hL)/2)(km - k0) on the stiff rows
+     * (core/srk_exp.h: the final combination's stiff order 2) */
+    void (*stiff_phi2)(const pg_model *m, const double *x0, double h, const double *k0, const double *km,
+                       double scale, double *xs, int lanes, int stride);
 } pg_model_type;
 
 struct pg_model {

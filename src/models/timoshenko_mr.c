@@ -330,6 +330,11 @@ static int tm_setup(const void *params, pg_model *m, pg_error *err)
     const double v0 = p->control == CONTROL_PASSIVE_ON ? p->V_max : 0.0;
     m->initial[2 * M + 1] = v0;       /* the filter has settled on the initial command */
     m->aux_initial[AUX_V] = v0;
+    /* a sampled controller's instants are k control_period, k >= 1; its decision at t = 0 on
+     * the state at rest is the initial command v0. (Starting from 0 made the first decision
+     * fall on the first step's end, t = h: a switch-on time that moved with the step, the
+     * first-order term of the MF sweep's step halving; docs/models.md 10.) */
+    m->aux_initial[AUX_NEXT] = co->control_period;
     co->exponential = p->integration == 0;
     m->stiff_linear = co->exponential;
     co->visc_unit = p->zeta_a * co->force_unit * co->stroke_unit / T;
@@ -497,6 +502,37 @@ static void tm_stiff_remove(const pg_model *m, const double *x0, double h, const
     }
 }
 
+/* (phi2(-x) - phi1(-x)/2)/x, x >= 0: 1/12 at 0, 1/(2 x^2) for large x */
+static double phi2_correction_of_minus(double x)
+{
+    if (x < 1e-2)   /* the series: phi2 and phi1/2 cancel to O(x) */
+        return 1.0 / 12.0 - x / 24.0 + x * x / 80.0 - x * x * x / 360.0;
+    const double em = expm1(-x);
+    return ((x + em) / (x * x) + 0.5 * em / x) / x;
+}
+
+/* The final combination's stiff order 2 (core/srk_exp.h): on the velocity rows,
+ * (phi2(hL) - phi1(hL)/2) v = G(h sigma) h d eta (Psi' v), G(x) = (phi2(-x) - phi1(-x)/2)/x,
+ * by the rank-one rule above, v = scale (km - k0). */
+static void tm_stiff_phi2(const pg_model *m, const double *x0, double h, const double *k0, const double *km,
+                          double scale, double *xs, int lanes, int stride)
+{
+    const tm_coefficients *co = m->impl;
+    const int M = co->M;
+    const double *restrict u = x0 + (size_t)(2 * M + 1) * stride;
+    for (int l = 0; l < lanes; ++l) {
+        const double d = co->visc_unit * pg_mr_viscous(&co->mr, u[l]);
+        double a = 0.0;
+        for (int k = 0; k < M; ++k) {
+            const size_t r = (size_t)(M + k) * stride + l;
+            a += co->psi[k] * (km[r] - k0[r]);
+        }
+        const double g = scale * h * d * phi2_correction_of_minus(h * d * co->psi_eta) * a;
+        for (int i = 0; i < M; ++i)
+            xs[(size_t)(M + i) * stride + l] += g * co->eta[i];
+    }
+}
+
 /* After every step: z along the step's relative stroke, then the command for the next step. */
 static void tm_update(const pg_model *m, double t, const double *x, double *aux, int lanes, int stride)
 {
@@ -584,4 +620,5 @@ const pg_model_type pg_model_timoshenko_mr = {
     .release = pg_model_release_impl,
     .stiff_phi1 = tm_stiff_phi1,
     .stiff_remove = tm_stiff_remove,
+    .stiff_phi2 = tm_stiff_phi2,
 };

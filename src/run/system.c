@@ -66,9 +66,17 @@ static void system_remove(const void *ctx, const double *x0, double h, const dou
     m->type->stiff_remove(m, x0, h, xj, k, lanes, stride);
 }
 
+static void system_phi2(const void *ctx, const double *x0, double h, const double *k0, const double *km,
+                        double scale, double *xs, int lanes, int stride)
+{
+    const pg_model *m = ((const pg_system *)ctx)->model;
+    m->type->stiff_phi2(m, x0, h, k0, km, scale, xs, lanes, stride);
+}
+
 void pg_system_linear(const pg_system *sys, pg_srk_linear *lin)
 {
     lin->phi1 = system_phi1;
     lin->remove = system_remove;
+    lin->phi2 = sys->model->type->stiff_phi2 ? system_phi2 : NULL;
     lin->ctx = sys;
 }

@@ -47,24 +47,45 @@ def run(tmp_path, control, dt, name):
         return {o: np.asarray(f[f"/results/{o}/peak"][:, :]) for o in OBS}
 
 
-@pytest.mark.parametrize("control", [
-    "passive_on",
-    pytest.param("lyapunov", marks=pytest.mark.xfail(
-        strict=True, reason="bang-bang law at MF >= 3000: step halving changes dissipated by 3-5 % "
-                            "(docs/models.md 10); not fixed yet")),
-])
-def test_halving_the_step_changes_every_mean_peak_below_one_percent(tmp_path, control):
-    coarse = run(tmp_path, control, 0.001, f"{control}_1ms")
-    fine = run(tmp_path, control, 0.0005, f"{control}_05ms")
-    worst = 0.0
+def paired_changes(coarse, fine, observables):
+    """{(MF, o): (relative change, 95 % CI half-width)} of the mean peak, 1 ms against 0.5 ms."""
+    out = {}
     for k, MF in enumerate(MFS):
-        for o in OBS:
+        for o in observables:
             a, b = coarse[o][k], fine[o][k]
             assert a.shape == (R,) and np.all(np.isfinite(a)) and np.all(np.isfinite(b))
             d = a - b
-            rel = d.mean() / b.mean()
-            ci = 1.96 * d.std(ddof=1) / math.sqrt(R) / abs(b.mean())
-            print(f"{control}, MF = {MF:g}: mean peak {o} {b.mean():.5g}; 1 ms -> 0.5 ms changes it by "
-                  f"{rel:+.2e} +- {ci:.1e}")
-            worst = max(worst, abs(rel) + ci)
+            out[MF, o] = (d.mean() / b.mean(), 1.96 * d.std(ddof=1) / math.sqrt(R) / abs(b.mean()))
+    return out
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("mr_halving")
+    return {(c, dt): run(tmp, c, dt, f"{c}_{int(dt * 1e4)}") for c in ("passive_on", "lyapunov")
+            for dt in (0.001, 0.0005)}
+
+
+def check(runs, control, observables):
+    ch = paired_changes(runs[control, 0.001], runs[control, 0.0005], observables)
+    for (MF, o), (rel, ci) in ch.items():
+        print(f"{control}, MF = {MF:g}: mean peak {o}, 1 ms -> 0.5 ms changes it by {rel:+.2e} +- {ci:.1e}")
+    worst = max(abs(rel) + ci for rel, ci in ch.values())
     assert worst < 0.01
+
+
+def test_passive_damper_step_halving_below_one_percent(runs):
+    check(runs, "passive_on", OBS)
+
+
+def test_bang_bang_response_step_halving_below_one_percent(runs):
+    """The Lyapunov law's y_top, a_top and force: fails on the scheme before the stiff
+    order-2 final weights (y_top +3.1 % +- 1.5 %, +4.1 % +- 1.7 % at MF = 9000, 30000)."""
+    check(runs, "lyapunov", ("y_top", "a_top", "force"))
+
+
+@pytest.mark.xfail(strict=True, reason="the dissipated energy integrates the internal stages' slaved "
+                                       "velocity, still stiff order 1: +1.3 % at MF = 9000, +3.1 % at "
+                                       "30000 (docs/models.md 10)")
+def test_bang_bang_dissipated_step_halving_below_one_percent(runs):
+    check(runs, "lyapunov", ("dissipated",))
