@@ -11,12 +11,17 @@ of the peak of y_top, a_top, force and dissipated) the paired relative change
 must have its 95 % CI (+- 1.96 paired SE) inside +-1 %.
 
 * passive_on (no switching) meets it at MF = 9000 and 30000 (measured, 32 records of 12 s:
-  every change <= 8.7e-4, dissipated at 30000, CI +- 2e-5).
-* the semi-active Lyapunov law does NOT on main's scheme (measured: dissipated +3.9 % +- 0.4 %
-  at MF = 9000, +5.2 % +- 0.6 % at 30000; y_top +3.1 %, +4.1 %; a_top +0.8 %, +1.3 %), so that case
-  is an expected failure, strict: it turns into a failure the day the scheme meets the
-  target, and the xfail must then go. docs/models.md 10 ("Step halving under the bang-bang
-  law") says what was measured and why it is not yet fixed.
+  every change <= 7e-4, dissipated at 30000, CI +- 1.3e-5).
+* under the semi-active Lyapunov law y_top, a_top and the force meet it since the stiff
+  order-2 final weights (core/srk_exp.c, lin->phi2): <= 0.12 %, CI <= +- 0.64 %. On the
+  scheme before (a slaved velocity lagging by h/2 at the controller's instants) y_top changed
+  by +3.1 % +- 1.5 % and +4.1 % +- 1.7 %: that test fails on it.
+* the dissipated energy under the Lyapunov law still does not (+1.3 % +- 0.1 %, +3.1 % +-
+  0.3 %; +3.9 %, +5.2 % before): it integrates the internal stages' slaved velocity, which
+  keeps stiff order 1. A strict expected failure: it turns into a failure the day the scheme
+  meets the target, and the xfail must then go. docs/models.md 10 (*Its order*, *Which term is
+  first order*) says what was measured. The jobs' own table kasdin_srk4 is worse there and is
+  not checked here (docs/models.md 10).
 """
 import math
 
