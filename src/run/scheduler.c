@@ -1,6 +1,7 @@
 #include <limits.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -40,7 +41,18 @@ typedef struct run_state {
     pg_error err;              /* the first failure */
     int in_flight, max_in_flight;
     long long diverged;
+    double busy_seconds, between_seconds; /* summed over the threads (pg_mpi critical) */
+    long items;
 } run_state;
+
+/* The threads' own clock (MPI_Wtime is an MPI call, and under MPI_THREAD_SERIALIZED only one
+ * thread at a time may make one). */
+static double thread_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
 
 static int owner_of(const run_state *rs, int j)
 {
@@ -331,6 +343,8 @@ static void work_loop(run_state *rs, MPI_Win win, long *counter, pg_progress *pr
         long next = 0, end = 0; /* this thread's items taken and not yet run */
         long finished = 0;      /* realization-steps of its blocks since its last take, not yet reported */
         long work_done = 0;     /* the run's finished realization-steps, as of its last take */
+        double busy = 0.0, between = 0.0, mark = thread_seconds();
+        long items = 0;
         while (rc == PG_OK) {
             long item = 0;
             int stop = 0;
@@ -352,22 +366,33 @@ static void work_loop(run_state *rs, MPI_Win win, long *counter, pg_progress *pr
                 if (rc == PG_OK && !stop)
                     pg_progress_update(progress, item < rs->n_items ? item : rs->n_items, (double)work_done);
             }
+            const double taken = thread_seconds();
+            between += taken - mark;
+            mark = taken;
             if (rc != PG_OK || stop || item >= rs->n_items)
                 break;
             const int j = (int)(item / plan->n_blocks), b = (int)(item % plan->n_blocks);
             pg_block_stats blk;
             rc = pg_block_run(plan, rs->points[j], b, &w, &blk, &terr);
             finished += (long)pg_plan_block_lanes(plan, b) * plan->pt[rs->points[j]].n_steps;
+            ++items;
             if (rc == PG_OK) {
                 blk.point = j; /* the owner finds the point by its place in the list */
                 pg_block_stats_set_valid(&blk, blk.n_valid);
                 rc = enqueue(rs, &blk, &terr);
             }
+            const double done = thread_seconds();
+            busy += done - mark;
+            mark = done;
         }
         pg_block_work_free(&w);
-        if (rc != PG_OK) {
 #pragma omp critical(pg_mpi)
-            fail(rs, &terr);
+        {
+            rs->busy_seconds += busy;
+            rs->between_seconds += between;
+            rs->items += items;
+            if (rc != PG_OK)
+                fail(rs, &terr);
         }
     }
 }
@@ -443,9 +468,21 @@ int pg_run_points(const pg_plan *plan, const int *points, int n_points, MPI_Comm
     }
     long counter[N_COUNTERS] = {0};
     MPI_Win win = MPI_WIN_NULL;
-    if (rs.size > 1)
-        rc = PG_MPI(MPI_Win_create(counter, rs.rank == 0 ? (MPI_Aint)sizeof counter : 0, sizeof counter[0],
-                                   MPI_INFO_NULL, comm, &win), err);
+    if (rs.size > 1) {
+        /* The window's memory is MPI's (MPI_Win_allocate, not MPI_Win_create on our array):
+         * then ranks on one node share it (OpenMPI's osc/sm) and a take is an atomic on
+         * shared memory. On memory of our own OpenMPI falls back to osc/rdma over vader,
+         * whose fetch-and-op waits until rank 0 itself enters MPI, i.e. until it finishes
+         * its current item: rank 1 idled up to a whole item (~0.3 s) per take. */
+        long *shared = NULL;
+        rc = PG_MPI(MPI_Win_allocate(rs.rank == 0 ? (MPI_Aint)sizeof counter : 0, sizeof counter[0], MPI_INFO_NULL,
+                                     comm, &shared, &win), err);
+        if (rc == PG_OK && rs.rank == 0 &&
+            (rc = PG_MPI(MPI_Win_lock(MPI_LOCK_EXCLUSIVE, 0, 0, win), err)) == PG_OK) {
+            memset(shared, 0, sizeof counter); /* before any peer's first access: the agreement below */
+            rc = PG_MPI(MPI_Win_unlock(0, win), err);
+        }
+    }
     rc = pg_mpi_agree(comm, rc, "creating the work counter", err);
     if (rc != PG_OK) {
         free(rs.own);
@@ -458,7 +495,12 @@ int pg_run_points(const pg_plan *plan, const int *points, int n_points, MPI_Comm
         total_work += (double)plan->pt[points[j]].n_steps * (double)plan->job->realizations;
     pg_progress_start(&progress, rs.n_items, plan->n_blocks, total_work, !quiet && rs.rank == 0);
     work_loop(&rs, win, counter, &progress, stop, &info->threads);
+    const double finish_from = MPI_Wtime();
     finish(&rs);
+    info->finish_seconds = MPI_Wtime() - finish_from;
+    info->busy_seconds = rs.busy_seconds;
+    info->between_seconds = rs.between_seconds;
+    info->items = rs.items;
     /* the sink's last batch: every point it took is written before the run returns; a
      * failure to write outranks a stop, and this rank's own failure one it heard of */
     if (sink && sink->flush) {

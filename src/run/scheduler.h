@@ -35,6 +35,12 @@ typedef struct pg_run_info {
     double seconds;             /* wall time of the run */
     long long diverged;         /* realizations left out, over the points this rank owned */
     int max_points_in_flight;   /* the most points this rank held partial statistics for */
+    /* where this rank's time went, summed over its threads (seconds): integrating its
+     * blocks, in the scheduler between them (waiting for the turn, servicing MPI and the
+     * sink, taking items), and after its last item until every peer finished (finish():
+     * the end-of-run imbalance). PAGODA_REPORT_TIMES=1 makes `pagoda run` print them. */
+    double busy_seconds, between_seconds, finish_seconds;
+    long items;                 /* work items this rank integrated */
 } pg_run_info;
 
 /* Integrate the listed points of the plan (all ranks call it together with the same
