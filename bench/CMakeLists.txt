@@ -12,3 +12,7 @@ check_c_compiler_flag(-march=native PAGODA_BENCH_HAS_MARCH_NATIVE)
 if(PAGODA_BENCH_HAS_MARCH_NATIVE)
   target_compile_options(bench_baseline_scalar PRIVATE -march=native)
 endif()
+# MPI's own start-up and tear-down, for bench/parallel_efficiency.py: what a run on K ranks
+# costs before pagoda's first line (MPI_Init_thread as pagoda calls it, then MPI_Finalize)
+add_executable(bench_mpi_init mpi_init_only.c)
+target_link_libraries(bench_mpi_init PRIVATE MPI::MPI_C)

@@ -22,6 +22,8 @@ tree, os.wait4) show what a configuration spends beyond the work itself (spinnin
 Fixed costs, outside the integration, measured in the same rounds (--startup):
   mpirun -n 2 true     mpirun's own start-up and tear-down (outside pagoda's control)
   mpirun -n 1 true
+  build/bench/bench_mpi_init, alone (singleton) and under mpirun -n 2: MPI_Init_thread and
+  MPI_Finalize only, the MPI library's share of a run's fixed cost
   pagoda 1x1 / 2x1 on a job of two points of one step: pagoda's start-up, MPI_Init,
   planning, the parallel HDF5 file's creation and close (what a run costs beyond its items)
 """
@@ -37,6 +39,9 @@ import time
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
            OMPI_MCA_rmaps_base_oversubscribe="1", OPENBLAS_NUM_THREADS="1")
+
+
+MPI_INIT = os.path.join(ROOT, "build", "bench", "bench_mpi_init")
 
 
 def load_average():
@@ -94,8 +99,10 @@ def main():
     ap.add_argument("--job", default="jobs/outrigger_building_sweep.cfg")
     ap.add_argument("--set", action="append", default=[], help="a --set passed to every pagoda run")
     ap.add_argument("--pagoda", default=os.path.join(ROOT, "build", "pagoda"))
-    ap.add_argument("--before", help="another build of pagoda (the code before a change): its 1x1, 1x2 and "
-                    "2x1 run in the same rounds, as 'before 1x1' etc.")
+    ap.add_argument("--before", help="another build of pagoda (the code before a change): its runs in the "
+                    "same rounds, as 'before 2x1' etc., with efficiencies against its own 1x1 when that is in "
+                    "--before-configs, else against this build's")
+    ap.add_argument("--before-configs", default="2x1", help="configurations of --before, comma-separated")
     ap.add_argument("--only", default="1x1,1x2,2x1,ideal", help="configurations, comma-separated")
     ap.add_argument("--no-startup", action="store_true", help="leave out the fixed-cost rows")
     args = ap.parse_args()
@@ -115,7 +122,7 @@ def main():
     names = [n for n in args.only.split(",") if n]
     if args.before:
         for n, (ranks, env) in {"1x1": (1, env1), "1x2": (1, env2), "2x1": (2, env1)}.items():
-            if n in names:
+            if n in args.before_configs.split(","):
                 configs["before " + n] = ([pagoda_cmd(args, args.job, out("f" + n), ranks, [], args.before)], [env])
                 names.append("before " + n)
     for n in names:
@@ -125,6 +132,8 @@ def main():
     startup = {} if args.no_startup else {
         "mpirun -n 1 true": ([["mpirun", "-n", "1", "true"]], [env1]),
         "mpirun -n 2 true": ([["mpirun", "-n", "2", "true"]], [env1]),
+        "MPI_Init_thread + MPI_Finalize, singleton": ([[MPI_INIT]], [env1]),
+        "mpirun -n 2: MPI_Init_thread + MPI_Finalize": ([["mpirun", "-n", "2", MPI_INIT]], [env1]),
         "pagoda 1x1, 2 points of 1 step": ([pagoda_cmd(args, args.job, out("s1"), 1, tiny)], [env1]),
         "pagoda 2x1, 2 points of 1 step": ([pagoda_cmd(args, args.job, out("s2"), 2, tiny)], [env1]),
     }

@@ -212,8 +212,10 @@ int pg_command_run(const pg_cli *c, int rank, int size, const volatile sig_atomi
         }
         if (rc == PG_OK && !c->quiet && getenv("PAGODA_REPORT_TIMES"))
             fprintf(stderr, "pagoda: rank %d: %ld items, %.3f s integrating, %.3f s between items, %.3f s "
-                    "waiting for the peers at the end (thread-seconds, %d thread(s))\n", rank, info.items,
-                    info.busy_seconds, info.between_seconds, info.finish_seconds, info.threads);
+                    "idle after the last (thread-seconds, %d thread(s)), %.3f s waiting for the peers at the end\n",
+                    rank, info.items, info.busy_seconds, info.between_seconds,
+                    info.threads * info.loop_seconds - info.busy_seconds - info.between_seconds, info.threads,
+                    info.finish_seconds);
         if (rc == PG_OK && !c->quiet && getenv("PAGODA_REPORT_MEMORY"))
             fprintf(stderr, "pagoda: rank %d held at most %d point(s) in flight\n", rank,
                     info.max_points_in_flight);

@@ -494,8 +494,10 @@ int pg_run_points(const pg_plan *plan, const int *points, int n_points, MPI_Comm
     for (int j = 0; j < n_points; ++j)
         total_work += (double)plan->pt[points[j]].n_steps * (double)plan->job->realizations;
     pg_progress_start(&progress, rs.n_items, plan->n_blocks, total_work, !quiet && rs.rank == 0);
+    const double loop_from = MPI_Wtime();
     work_loop(&rs, win, counter, &progress, stop, &info->threads);
     const double finish_from = MPI_Wtime();
+    info->loop_seconds = finish_from - loop_from;
     finish(&rs);
     info->finish_seconds = MPI_Wtime() - finish_from;
     info->busy_seconds = rs.busy_seconds;

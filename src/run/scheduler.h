@@ -38,8 +38,10 @@ typedef struct pg_run_info {
     /* where this rank's time went, summed over its threads (seconds): integrating its
      * blocks, in the scheduler between them (waiting for the turn, servicing MPI and the
      * sink, taking items), and after its last item until every peer finished (finish():
-     * the end-of-run imbalance). PAGODA_REPORT_TIMES=1 makes `pagoda run` print them. */
-    double busy_seconds, between_seconds, finish_seconds;
+     * the end-of-run imbalance between ranks); loop_seconds is the wall time of the work
+     * loop, so threads x loop_seconds - busy - between is the threads' idle time at its end.
+     * PAGODA_REPORT_TIMES=1 makes `pagoda run` print them. */
+    double busy_seconds, between_seconds, finish_seconds, loop_seconds;
     long items;                 /* work items this rank integrated */
 } pg_run_info;
 
