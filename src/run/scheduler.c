@@ -397,6 +397,27 @@ static void work_loop(run_state *rs, MPI_Win win, long *counter, pg_progress *pr
     }
 }
 
+/* Wait for the next message without holding a core: OpenMPI's MPI_Probe spins, and a rank
+ * that has finished its items while a peer still integrates would take from that peer the
+ * core its threads need whenever the machine has no core to spare (2 ranks x 2 threads on
+ * 2 cores, or other work beside the run). Probe, then sleep a while that grows from 20 us
+ * to 1 ms: a message waits at most that long, against items of tenths of seconds. */
+static int probe_without_spinning(MPI_Comm comm, MPI_Status *st, pg_error *err)
+{
+    long pause_ns = 20000;
+    for (;;) {
+        int flag = 0;
+        if (PG_MPI(MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, comm, &flag, st), err))
+            return err->code;
+        if (flag)
+            return PG_OK;
+        const struct timespec pause = {0, pause_ns};
+        nanosleep(&pause, NULL); /* woken early by a signal: probes again, no harm */
+        if (pause_ns < 1000000)
+            pause_ns *= 2;
+    }
+}
+
 /* After the work: send every peer our status, then take in blocks until every peer has
  * said it is finished (its blocks precede its FINISH), so no send is left unmatched even
  * when a rank failed. */
@@ -415,7 +436,7 @@ static void finish(run_state *rs)
             rc = PG_MPI(MPI_Isend(&status, 1, MPI_INT, r, TAG_FINISH, rs->comm, &req[n_req++]), &err);
     while (rc == PG_OK && rs->finished_peers < rs->size - 1) {
         MPI_Status st;
-        rc = PG_MPI(MPI_Probe(MPI_ANY_SOURCE, MPI_ANY_TAG, rs->comm, &st), &err);
+        rc = probe_without_spinning(rs->comm, &st, &err);
         if (rc == PG_OK)
             rc = receive(rs, &st, &err);
         if (rc != PG_OK) {
