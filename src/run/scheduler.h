@@ -1,6 +1,8 @@
 /* Work distribution: MPI ranks take work items (point, block) dynamically from a shared
- * counter (one-sided MPI_Fetch_and_op on rank 0; many small items are taken a few at a
- * time), OpenMP threads inside a rank do the same. A finished block travels to the rank
+ * counter (one-sided MPI_Fetch_and_op on rank 0, in window memory MPI allocates, so that
+ * ranks on one node take items by a shared-memory atomic without waiting for rank 0 to
+ * enter MPI; many small items are taken a few at a time), OpenMP threads inside a rank do
+ * the same. A finished block travels to the rank
  * that owns its point (points are dealt to the ranks in runs of consecutive places in the
  * list: runs of one, round robin, unless the list is long), which merges blocks in block
  * order as they arrive; when a point's last block is in, the point goes to the result sink
