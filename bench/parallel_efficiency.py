@@ -18,6 +18,10 @@ itself loses when both cores are busy.  Times: the whole process as the user see
 clock from the start of the command to its exit, mpirun included) and the integration alone
 (what pagoda prints: "pagoda: X s on N rank(s)").  CPU seconds (user + system of the process
 tree, os.wait4) show what a configuration spends beyond the work itself (spinning, start-up).
+"Integrating share": of the thread-seconds of the scheduler's run (PAGODA_REPORT_TIMES=1 lines,
+src/run/scheduler.h), the part spent integrating -- the rest is waiting for an item, servicing
+MPI and the sink, idling after the last item and waiting for the peers: what pagoda's
+scheduling loses, whatever the machine does to each item (a build before these lines: --).
 
 Fixed costs, outside the integration, measured in the same rounds (--startup):
   mpirun -n 2 true     mpirun's own start-up and tear-down (outside pagoda's control)
@@ -38,7 +42,7 @@ import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
-           OMPI_MCA_rmaps_base_oversubscribe="1", OPENBLAS_NUM_THREADS="1")
+           OMPI_MCA_rmaps_base_oversubscribe="1", OPENBLAS_NUM_THREADS="1", PAGODA_REPORT_TIMES="1")
 
 
 MPI_INIT = os.path.join(ROOT, "build", "bench", "bench_mpi_init")
@@ -75,6 +79,25 @@ def pagoda_cmd(args, job, out, ranks, extra, binary=None):
     if ranks > 1:
         cmd = ["mpirun", "-n", str(ranks)] + cmd
     return cmd
+
+
+REPORT = re.compile(r"pagoda: rank \d+: \d+ items, ([0-9.]+) s integrating, ([0-9.]+) s between items, "
+                    r"(-?[0-9.]+) s idle after the last \(thread-seconds, (\d+) thread")
+
+
+def busy_share(stderr):
+    """The workers' share of the run's thread-seconds spent integrating (PAGODA_REPORT_TIMES
+    lines: integrating / (integrating + between items + idle after the last + waiting at the
+    end)), or None for a build that does not print them. Robust to the machine's load: what
+    the scheduler itself loses, not what the machine does to each item."""
+    rows = [m for m in (REPORT.search(line) for line in stderr.splitlines()) if m]
+    if not rows:
+        return None
+    busy = sum(float(m.group(1)) for m in rows)
+    spent = sum(float(m.group(1)) + float(m.group(2)) + max(float(m.group(3)), 0.0) for m in rows)
+    waiting = re.findall(r"([0-9.]+) s waiting for the peers at the end", stderr)
+    spent += sum(float(w) * int(m.group(4)) for w, m in zip(waiting, rows))
+    return busy / spent if spent > 0 else None
 
 
 def integration_seconds(stderr):
@@ -139,6 +162,7 @@ def main():
     }
     wall = {n: [] for n in list(configs) + list(startup)}
     integ = {n: [] for n in configs}
+    share = {n: [] for n in configs}
     cpu = {n: [] for n in list(configs) + list(startup)}
     print(f"load average before: {load_average()}", flush=True)
     for r in range(args.rounds):
@@ -150,14 +174,17 @@ def main():
             cpu[n].append(c)
             if n in configs:
                 integ[n].append(max(integration_seconds(e) for e in errs))
+                shares = [busy_share(e) for e in errs]
+                if None not in shares:
+                    share[n].append(statistics.mean(shares))
         print(f"round {r + 1}: " + ", ".join(f"{n} {wall[n][-1]:.2f} s ({integ[n][-1]:.2f})" for n in names) +
               f"; load {load_average()}", flush=True)
     print(f"load average after: {load_average()}\n")
     med = statistics.median
     print(f"{args.job}{' ' + ' '.join('--set ' + s for s in args.set) if args.set else ''}: {P} points, "
           f"{args.rounds} alternating rounds, medians (integration alone in brackets)\n")
-    print("| ranks x threads | wall s | CPU s | efficiency T(1x1) / (2 T) | T(ideal) / T |")
-    print("|---|---:|---:|---:|---:|")
+    print("| ranks x threads | wall s | CPU s | efficiency T(1x1) / (2 T) | T(ideal) / T | integrating share |")
+    print("|---|---:|---:|---:|---:|---:|")
     for n in names:
         row = f"| {n} | {med(wall[n]):.2f} ({med(integ[n]):.2f}) | {med(cpu[n]):.2f} |"
         ref = "before 1x1" if n.startswith("before ") and "before 1x1" in names else "1x1"
@@ -173,6 +200,7 @@ def main():
             row += f" {med(v):.2f} ({med(vi):.2f}) |"
         else:
             row += " |"
+        row += f" {med(share[n]):.3f} |" if share[n] else " — |"
         print(row)
     if startup:
         print("\n| fixed cost | wall s | CPU s |")
