@@ -1,6 +1,8 @@
 /* Work distribution: MPI ranks take work items (point, block) dynamically from a shared
- * counter (one-sided MPI_Fetch_and_op on rank 0; many small items are taken a few at a
- * time), OpenMP threads inside a rank do the same. A finished block travels to the rank
+ * counter (one-sided MPI_Fetch_and_op on rank 0, in window memory MPI allocates, so that
+ * ranks on one node take items by a shared-memory atomic without waiting for rank 0 to
+ * enter MPI; many small items are taken a few at a time), OpenMP threads inside a rank do
+ * the same. A finished block travels to the rank
  * that owns its point (points are dealt to the ranks in runs of consecutive places in the
  * list: runs of one, round robin, unless the list is long), which merges blocks in block
  * order as they arrive; when a point's last block is in, the point goes to the result sink
@@ -35,6 +37,14 @@ typedef struct pg_run_info {
     double seconds;             /* wall time of the run */
     long long diverged;         /* realizations left out, over the points this rank owned */
     int max_points_in_flight;   /* the most points this rank held partial statistics for */
+    /* where this rank's time went, summed over its threads (seconds): integrating its
+     * blocks, in the scheduler between them (waiting for the turn, servicing MPI and the
+     * sink, taking items), and after its last item until every peer finished (finish():
+     * the end-of-run imbalance between ranks); loop_seconds is the wall time of the work
+     * loop, so threads x loop_seconds - busy - between is the threads' idle time at its end.
+     * PAGODA_REPORT_TIMES=1 makes `pagoda run` print them. */
+    double busy_seconds, between_seconds, finish_seconds, loop_seconds;
+    long items;                 /* work items this rank integrated */
 } pg_run_info;
 
 /* Integrate the listed points of the plan (all ranks call it together with the same
