@@ -91,57 +91,44 @@ int pg_srk_normals_per_step(const pg_srk_table *tab, const pg_sde *sde)
     return (tab->stochastic && sde->n_entries > 0) ? tab->stages * sde->n_noise : 0;
 }
 
+/* Entry e's share of stage s's noise, added to its row's K (ki): g z, or for a path entry
+ * row s of T z (the path's normal, not an independent one). */
+static void add_entry_noise(const pg_srk_table *tab, const pg_sde *sde, int e, int s, double scale,
+                            const double *z, const pg_srk_work *w, double *restrict ki, int lanes)
+{
+    const int stride = w->stride;
+    const double g = sde->entry[e].gain * scale;
+    if (sde->entry[e].path && w->path_ok && w->path_table == tab) {
+        for (int k = 0; k < tab->stages; ++k) {
+            const double gk = g * w->path[s][k];
+            if (gk == 0.0)
+                continue;
+            const double *restrict zk = z + (size_t)(k * sde->n_noise + sde->entry[e].noise) * stride;
+            for (int l = 0; l < lanes; ++l)
+                ki[l] += gk * zk[l];
+        }
+        return;
+    }
+    const double *restrict ze = z + (size_t)(s * sde->n_noise + sde->entry[e].noise) * stride;
+    for (int l = 0; l < lanes; ++l)
+        ki[l] += g * ze[l];
+}
+
 void pg_srk_add_stage_noise(const pg_srk_table *tab, const pg_sde *sde, int s, double h, const double *z,
                             const pg_srk_work *w, double *ks, int lanes)
 {
-    const int stride = w->stride;
     const double scale = sqrt(tab->q[s] * h);
-    for (int e = 0; e < sde->n_entries; ++e) {
-        double *restrict ki = ks + (size_t)sde->entry[e].row * stride;
-        const double *restrict ze = z + (size_t)(s * sde->n_noise + sde->entry[e].noise) * stride;
-        const double g = sde->entry[e].gain * scale;
-        if (sde->entry[e].path && w->path_ok && w->path_table == tab) {
-            /* the stage's normal is row s of T z: the path's, not an independent one */
-            for (int k = 0; k < tab->stages; ++k) {
-                const double gk = g * w->path[s][k];
-                if (gk == 0.0)
-                    continue;
-                const double *restrict zk = z + (size_t)(k * sde->n_noise + sde->entry[e].noise) * stride;
-                for (int l = 0; l < lanes; ++l)
-                    ki[l] += gk * zk[l];
-            }
-            continue;
-        }
-        for (int l = 0; l < lanes; ++l)
-            ki[l] += g * ze[l];
-    }
+    for (int e = 0; e < sde->n_entries; ++e)
+        add_entry_noise(tab, sde, e, s, scale, z, w, ks + (size_t)sde->entry[e].row * w->stride, lanes);
 }
 
 void pg_srk_add_stage_noise_row(const pg_srk_table *tab, const pg_sde *sde, int s, double h, const double *z,
                                 const pg_srk_work *w, int row, double *ki, int lanes)
 {
-    const int stride = w->stride;
     const double scale = sqrt(tab->q[s] * h);
-    for (int e = 0; e < sde->n_entries; ++e) {
-        if (sde->entry[e].row != row)
-            continue;
-        const double *restrict ze = z + (size_t)(s * sde->n_noise + sde->entry[e].noise) * stride;
-        const double g = sde->entry[e].gain * scale;
-        if (sde->entry[e].path && w->path_ok && w->path_table == tab) {
-            /* the stage's normal is row s of T z: the path's, not an independent one */
-            for (int k = 0; k < tab->stages; ++k) {
-                const double gk = g * w->path[s][k];
-                if (gk == 0.0)
-                    continue;
-                const double *restrict zk = z + (size_t)(k * sde->n_noise + sde->entry[e].noise) * stride;
-                for (int l = 0; l < lanes; ++l)
-                    ki[l] += gk * zk[l];
-            }
-            continue;
-        }
-        for (int l = 0; l < lanes; ++l)
-            ki[l] += g * ze[l];
-    }
+    for (int e = 0; e < sde->n_entries; ++e)
+        if (sde->entry[e].row == row)
+            add_entry_noise(tab, sde, e, s, scale, z, w, ki, lanes);
 }
 
 /* Where stage s's K goes once it is known: the input accumulators of the later stages r
