@@ -138,11 +138,18 @@ if(NOT PAGODA_SANITIZE AND NOT PAGODA_FUZZ)
     message(WARNING "no llvm-symbolizer (Debian: llvm-14): the sanitize and fuzz entries cannot apply their suppressions")
     set(PAGODA_LLVM_SYMBOLIZER "")
   endif()
+  # intercept_tls_get_addr=0: the runtime of clang 14 (up to LLVM 16 and GCC 13) takes a
+  # dynamic TLS block that malloc happens to place at tls_beg % 4096 == 16 for one with a
+  # pre-2.25 glibc header and reads the words before it, and LeakSanitizer's tracer then
+  # dies at exit ("Tracer caught signal 11 ... LeakSanitizer has encountered a fatal error",
+  # exit 86, no leak reported). The placement follows the process's layout, so a run that
+  # hits it hits it again (sanitize.mpi's coupled 2 x 1 run did, twice in a row, on a clean
+  # clone of af5f028); the interceptor only serves pre-2.25 glibc (Debian 12 has 2.36).
   set(PAGODA_SANITIZER_ENV
     ASAN_SYMBOLIZER_PATH=${PAGODA_LLVM_SYMBOLIZER}
     OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1
     OMPI_MCA_mca_base_component_disable_dlclose=1
-    ASAN_OPTIONS=detect_leaks=1:fast_unwind_on_malloc=0:abort_on_error=0:exitcode=86
+    ASAN_OPTIONS=detect_leaks=1:fast_unwind_on_malloc=0:abort_on_error=0:exitcode=86:intercept_tls_get_addr=0
     UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1:exitcode=86
     LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/sanitize/lsan-openmpi.supp:print_suppressions=0:exitcode=86
     PYTHONDONTWRITEBYTECODE=1)

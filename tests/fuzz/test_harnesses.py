@@ -48,7 +48,9 @@ def environment(extra=None):
     # the fuzz stage's leak suppressions: libconfig's scanner only (no MPI in the harnesses)
     env["LSAN_OPTIONS"] = f"suppressions={HERE / 'lsan.supp'}:print_suppressions=0"
     env.setdefault("ASAN_OPTIONS", "detect_leaks=1")
-    env["ASAN_OPTIONS"] += ":allocator_may_return_null=1"
+    # intercept_tls_get_addr=0: see PAGODA_SANITIZER_ENV in tests/CMakeLists.txt (clang 14's
+    # TLS interceptor can crash LeakSanitizer's tracer at exit)
+    env["ASAN_OPTIONS"] += ":allocator_may_return_null=1:intercept_tls_get_addr=0"
     env.update(extra or {})
     return env
 
