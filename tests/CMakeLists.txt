@@ -144,7 +144,9 @@ if(NOT PAGODA_SANITIZE AND NOT PAGODA_FUZZ)
   # dies at exit ("Tracer caught signal 11 ... LeakSanitizer has encountered a fatal error",
   # exit 86, no leak reported). The placement follows the process's layout, so a run that
   # hits it hits it again (sanitize.mpi's coupled 2 x 1 run did, twice in a row, on a clean
-  # clone of af5f028); the interceptor only serves pre-2.25 glibc (Debian 12 has 2.36).
+  # clone of af5f028). Without the interceptor LSan does not track dynamic TLS blocks, so a
+  # pointer kept only there would read as a leak: a false report, which fails an entry, not
+  # a missed one; the sanitize and fuzz entries report none.
   set(PAGODA_SANITIZER_ENV
     ASAN_SYMBOLIZER_PATH=${PAGODA_LLVM_SYMBOLIZER}
     OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1
