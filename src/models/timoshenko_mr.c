@@ -470,6 +470,19 @@ static double phi2_of_minus(double x)
     return (x + expm1(-x)) / (x * x);
 }
 
+/* Psi' (a - b) on the velocity rows M .. 2M-1 of lane l: the rank-one coupling's projection,
+ * which the stiff callbacks below apply to different differences. */
+static inline double psi_dot_difference(const tm_coefficients *co, const double *a, const double *b, int l,
+                                        int stride)
+{
+    double sum = 0.0;
+    for (int k = 0; k < co->M; ++k) {
+        const size_t r = (size_t)(co->M + k) * stride + l;
+        sum += co->psi[k] * (a[r] - b[r]);
+    }
+    return sum;
+}
+
 static void tm_stiff_phi1(const pg_model *m, const double *x0, double ch, double *xs, int lanes, int stride)
 {
     const tm_coefficients *co = m->impl;
@@ -477,9 +490,7 @@ static void tm_stiff_phi1(const pg_model *m, const double *x0, double ch, double
     const double *restrict u = x0 + (size_t)(2 * M + 1) * stride;
     for (int l = 0; l < lanes; ++l) {
         const double d = co->visc_unit * pg_mr_viscous(&co->mr, u[l]);
-        double a = 0.0;
-        for (int k = 0; k < M; ++k)
-            a += co->psi[k] * (xs[(size_t)(M + k) * stride + l] - x0[(size_t)(M + k) * stride + l]);
+        const double a = psi_dot_difference(co, xs, x0, l, stride);
         const double g = ch * d * phi2_of_minus(ch * d * co->psi_eta) * a;
         for (int i = 0; i < M; ++i)
             xs[(size_t)(M + i) * stride + l] -= g * co->eta[i];
@@ -494,9 +505,7 @@ static void tm_stiff_remove(const pg_model *m, const double *x0, double h, const
     const double *restrict u = x0 + (size_t)(2 * M + 1) * stride;
     for (int l = 0; l < lanes; ++l) {
         const double d = co->visc_unit * pg_mr_viscous(&co->mr, u[l]);
-        double a = 0.0;
-        for (int j = 0; j < M; ++j)
-            a += co->psi[j] * (xj[(size_t)(M + j) * stride + l] - x0[(size_t)(M + j) * stride + l]);
+        const double a = psi_dot_difference(co, xj, x0, l, stride);
         for (int i = 0; i < M; ++i)
             k[(size_t)(M + i) * stride + l] += h * d * a * co->eta[i];
     }
@@ -522,11 +531,7 @@ static void tm_stiff_phi2(const pg_model *m, const double *x0, double h, const d
     const double *restrict u = x0 + (size_t)(2 * M + 1) * stride;
     for (int l = 0; l < lanes; ++l) {
         const double d = co->visc_unit * pg_mr_viscous(&co->mr, u[l]);
-        double a = 0.0;
-        for (int k = 0; k < M; ++k) {
-            const size_t r = (size_t)(M + k) * stride + l;
-            a += co->psi[k] * (km[r] - k0[r]);
-        }
+        const double a = psi_dot_difference(co, km, k0, l, stride);
         const double g = scale * h * d * phi2_correction_of_minus(h * d * co->psi_eta) * a;
         for (int i = 0; i < M; ++i)
             xs[(size_t)(M + i) * stride + l] += g * co->eta[i];
