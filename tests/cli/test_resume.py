@@ -68,9 +68,14 @@ def reference(tmp_path_factory):
 def start(cwd, args, mpi=0):
     (cwd / "job.cfg").write_text(JOB_TEXT)
     cmd = [PAGODA, "run", "job.cfg"] + args
+    e = run_env()
     if mpi:
         cmd = ["mpirun", "-n", str(mpi), "--oversubscribe"] + cmd
-    return subprocess.Popen(cmd, cwd=cwd, env=run_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        # every complete point in the .partial at once (not at the batched writer's next
+        # flush), so the signal goes out while points remain: two ranks finished the 20
+        # points before a late first flush's signal got through mpirun (once, on a clean clone)
+        e["PAGODA_FLUSH_SECONDS"] = "0"
+    return subprocess.Popen(cmd, cwd=cwd, env=e, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
 def resume(cwd, out="part.h5", extra=()):
