@@ -122,9 +122,6 @@ def pagoda(args, cwd, ranks=0, threads=1, timeout=300):
                           text=True, timeout=timeout)
 
 
-LSAN_TOOL_CRASH = "LeakSanitizer has encountered a fatal error"
-
-
 def run_job(workdir, text, out, ranks=0, threads=1, sets=()):
     workdir.mkdir(parents=True, exist_ok=True)
     (workdir / "job.cfg").write_text(text)
@@ -132,15 +129,6 @@ def run_job(workdir, text, out, ranks=0, threads=1, sets=()):
     for s in sets:
         args += ["--set", s]
     proc = pagoda(args, cwd=workdir, ranks=ranks, threads=threads)
-    if proc.returncode != 0 and LSAN_TOOL_CRASH in proc.stderr:
-        # Under the sanitized build (sanitize.mpi), LeakSanitizer's own tracer, which stops
-        # every thread at exit to scan for leaks, was seen to crash once ("Tracer caught
-        # signal 11") on a loaded machine with OpenMPI's and OpenMP's threads alive; that is
-        # the tool failing, not a finding (a leak or a memory error is reported as such, and
-        # fails). Run it once more from scratch.
-        for leftover in (out, Path(str(out) + ".partial"), Path(str(out) + ".partial.lock")):
-            leftover.unlink(missing_ok=True)
-        proc = pagoda(args, cwd=workdir, ranks=ranks, threads=threads)
     assert proc.returncode == 0, f"{args} on {ranks} rank(s) x {threads}:\n{proc.stderr}"
     assert out.exists() and not Path(str(out) + ".partial").exists()
     return out
