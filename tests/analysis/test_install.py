@@ -63,10 +63,23 @@ def test_installed_commands_run_a_job_and_report_without_pythonpath(prefix, tmp_
     proc = run("pagoda-analysis", "report", "w.h5", "-o", "w.html")
     assert "wrote w.html" in proc.stdout
     assert "data:image/png;base64," in (tmp_path / "w.html").read_text()
-    # it was the launcher that found the package: the interpreter alone does not see one
-    alone = subprocess.run(["/usr/bin/python3", "-c", "import pagoda_analysis"], env=env,
-                           cwd=tmp_path, capture_output=True, text=True, timeout=60)
-    assert alone.returncode != 0 and "No module named 'pagoda_analysis'" in alone.stderr
+    # it was the launcher that found the prefix's package: the launcher imports it from the
+    # prefix (Python's verbose import log names the file) ...
+    package = prefix / "lib" / "pagoda" / "python" / "pagoda_analysis"
+    verbose = subprocess.run([str(prefix / "bin" / "pagoda-analysis"), "--help"],
+                             env={**env, "PYTHONVERBOSE": "1"}, cwd=tmp_path, capture_output=True,
+                             text=True, timeout=60)
+    assert verbose.returncode == 0 and f"{package}/" in verbose.stderr, verbose.stderr[-2000:]
+    # ... which the interpreter alone does not see. It may see another installation: the
+    # README's first command installs into /usr/local with a .pth in dist-packages, and the
+    # second command then runs this test on the same machine.
+    alone = subprocess.run(["/usr/bin/python3", "-c",
+                            "import pagoda_analysis; print(pagoda_analysis.__file__)"],
+                           env=env, cwd=tmp_path, capture_output=True, text=True, timeout=60)
+    if alone.returncode == 0:
+        assert not Path(alone.stdout.strip()).resolve().is_relative_to(prefix.resolve()), alone.stdout
+    else:
+        assert "No module named 'pagoda_analysis'" in alone.stderr, alone.stderr
     assert (prefix / "bin" / "pagoda-analysis").read_text().startswith("#!/usr/bin/python3\n")
     assert run("pagoda-analysis", "--help").stdout.startswith("usage: pagoda_analysis")
 
