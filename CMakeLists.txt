@@ -106,6 +106,7 @@ set(PAGODA_CORE_SOURCES
   src/run/plan.c
   src/run/white_input.c
   src/run/block.c
+  src/run/fused.c
   src/run/scheduler.c
   src/run/progress.c
   src/run/budget.c

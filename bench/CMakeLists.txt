@@ -16,3 +16,7 @@ endif()
 # costs before pagoda's first line (MPI_Init_thread as pagoda calls it, then MPI_Finalize)
 add_executable(bench_mpi_init mpi_init_only.c)
 target_link_libraries(bench_mpi_init PRIVATE MPI::MPI_C)
+# the hand-fused single-mode step, the floor of the step beyond its normals (bench/fused_floor.py
+# builds it for the avx2 and avx512 paths too and compares it with pagoda's step)
+add_executable(bench_fused_floor fused_floor.c)
+target_link_libraries(bench_fused_floor PRIVATE pagoda_core)

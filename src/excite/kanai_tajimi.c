@@ -9,6 +9,8 @@
 #include <stdlib.h>
 
 #include "excite/excitation.h"
+#include "excite/kanai_tajimi_lane.h"
+#include "excite/source.h"
 
 typedef struct kt_params {
     double S0, omega_g, zeta_g;
@@ -71,6 +73,18 @@ static void kt_output(const pg_excitation *ex, double t, double e, const double 
     const double *restrict xf = xe, *restrict vf = xe + stride;
     for (int l = 0; l < lanes; ++l)
         out[l] = c1 * vf[l] + c0 * xf[l];
+}
+
+extern const pg_excitation_type pg_excitation_kanai_tajimi;
+
+int pg_kanai_tajimi_lane_of(const pg_excitation *ex, pg_kanai_tajimi_lane *k)
+{
+    if (ex->type != &pg_excitation_kanai_tajimi || ex->generated || ex->n_feedback > 0 || ex->n_drive != 1 ||
+        ex->drive[0].row != PG_KANAI_TAJIMI_LANE_NOISE_ROW || ex->source != pg_source_white() || ex->source->drift)
+        return 0;
+    const kt_state *s = ex->impl;
+    *k = (pg_kanai_tajimi_lane){.omega_g = s->omega_g, .zeta_g = s->zeta_g};
+    return 1;
 }
 
 /* Eq. 2.2: S0 (wg^4 + 4 zg^2 wg^2 w^2) / ((wg^2 - w^2)^2 + 4 zg^2 wg^2 w^2) */

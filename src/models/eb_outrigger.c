@@ -27,6 +27,7 @@
 #include <string.h>
 
 #include "modal/cantilever.h"
+#include "models/eb_outrigger_lane.h"
 #include "models/model.h"
 
 #define PG_MAX_OUTRIGGERS 5
@@ -677,6 +678,19 @@ static void eb_drift(const pg_model *m, double t, const double *x, const double 
         inextensible_drift(m, x, input, load, dx, lanes, stride);
     else
         coupled_drift(m, x, input, load, dx, scratch, lanes, stride);
+}
+
+extern const pg_model_type pg_model_eb_outrigger;
+
+int pg_eb_single_lane_of(const pg_model *m, pg_eb_single_lane *k)
+{
+    if (m->type != &pg_model_eb_outrigger || m->input != PG_CHANNEL_GROUND_ACCEL)
+        return 0;
+    const eb_coefficients *co = coefficients_of(m);
+    if (co->coupled || co->b_inertia != 0.0)
+        return 0;
+    *k = (pg_eb_single_lane){.damping = co->damping, .beta = co->beta, .V = co->V};
+    return 1;
 }
 
 /* The lateral velocity at each load point, sum_n X_n(xi_g) theta_n' (L per unit tau). */

@@ -4,6 +4,7 @@
 
 #include "core/rng.h"
 #include "run/block.h"
+#include "run/fused.h"
 #include "run/system.h"
 
 static size_t rows(int n)
@@ -165,6 +166,8 @@ static int integrate(const pg_plan *plan, int p, int b, pg_block_work *w, pg_blo
     if (m->stiff_linear)
         pg_system_linear(&sys, &lin);
     const int n_z = pg_srk_normals_per_step(plan->table, &sde);
+    pg_fused fused;
+    const int use_fused = !plan->generic_stepper && pg_fused_prepare(pp, plan->table, &sde, &fused);
     pg_rng rng;
     pg_rng_init(&rng, job->seed, job->common_random_numbers ? 0u : (uint32_t)p + 1u);
     rng.normal = (pg_rng_normal)job->normal;
@@ -194,6 +197,8 @@ static int integrate(const pg_plan *plan, int p, int b, pg_block_work *w, pg_blo
         if (m->stiff_linear)
             pg_srk_step_exponential(plan->table, &sde, &lin, (double)step * pp->h, pp->h, w->x, w->z, &w->srk,
                                     lanes);
+        else if (use_fused)
+            pg_fused_step(&fused, (double)step * pp->h, pp->h, w->x, w->z, lanes, w->stride);
         else
             pg_srk_step(plan->table, &sde, (double)step * pp->h, pp->h, w->x, w->z, &w->srk, lanes);
         if (m->type->update)

@@ -36,6 +36,7 @@ typedef struct pg_plan {
     int max_aux, max_input, max_feedback, max_noise, max_scratch_rows;
     int stride;         /* lanes rounded up for the random-number quantum */
     char warning[1200]; /* the accuracy warning, empty when none */
+    int generic_stepper; /* PAGODA_STEPPER=generic: no point takes a fused stepper (run/fused.h) */
 } pg_plan;
 
 int pg_plan_build(pg_plan *plan, const pg_job *job, pg_error *err);
