@@ -689,7 +689,7 @@ int pg_eb_single_lane_of(const pg_model *m, pg_eb_single_lane *k)
     const eb_coefficients *co = coefficients_of(m);
     if (co->coupled || co->b_inertia != 0.0)
         return 0;
-    *k = (pg_eb_single_lane){.damping = co->damping, .beta = co->beta, .V = co->V};
+    *k = (pg_eb_single_lane){.damping = co->damping, .beta = co->beta, .V = co->V, .tip = co->tip};
     return 1;
 }
 

@@ -184,6 +184,9 @@ static int integrate(const pg_plan *plan, int p, int b, pg_block_work *w, pg_blo
             w->aux[i * s + l] = m->aux_initial[i];
     memset(w->valid, 1, s);
     start_reducers(w, &plan->layout, lanes);
+    /* a fused step may fold the observables into the reducers as well: then the model's
+     * observe runs only where the records (and the final divergence check) read them */
+    const int fused_reduce = use_fused && pg_fused_bind_reducers(&fused, pp, &plan->layout, w->acc, w->stride);
 
     observe_state(m, &sys, w, 0.0, lanes);
     track(w, &plan->layout, lanes, 0, 0.0);
@@ -198,16 +201,20 @@ static int integrate(const pg_plan *plan, int p, int b, pg_block_work *w, pg_blo
             pg_srk_step_exponential(plan->table, &sde, &lin, (double)step * pp->h, pp->h, w->x, w->z, &w->srk,
                                     lanes);
         else if (use_fused)
-            pg_fused_step(&fused, (double)step * pp->h, pp->h, w->x, w->z, lanes, w->stride);
+            pg_fused_step(&fused, (double)step * pp->h, pp->h, w->x, w->z, lanes, w->stride,
+                          (double)(step + 1) * pp->dt_job);
         else
             pg_srk_step(plan->table, &sde, (double)step * pp->h, pp->h, w->x, w->z, &w->srk, lanes);
         if (m->type->update)
             m->type->update(m, (double)(step + 1) * pp->h, w->x, w->aux, lanes, w->stride);
         if (m->refusal_row >= 0)
             lost += mark_refused(w, w->aux + (size_t)m->refusal_row * s, lanes);
-        observe_state(m, &sys, w, (double)(step + 1) * pp->h, lanes);
-        track(w, &plan->layout, lanes, step + 1, (double)(step + 1) * pp->dt_job);
-        if ((step + 1) % pp->output_every == 0) {
+        const int output_step = (step + 1) % pp->output_every == 0;
+        if (!fused_reduce || output_step || step + 1 == pp->n_steps)
+            observe_state(m, &sys, w, (double)(step + 1) * pp->h, lanes);
+        if (!fused_reduce)
+            track(w, &plan->layout, lanes, step + 1, (double)(step + 1) * pp->dt_job);
+        if (output_step) {
             int i = (int)((step + 1) / pp->output_every);
             lost += record(w, out, i, lanes, job->divergence_bound);
         }

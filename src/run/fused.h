@@ -14,6 +14,9 @@
 #include "models/eb_outrigger_lane.h"
 #include "run/plan.h"
 
+/* The most observables a fused stepper reduces (a model with more keeps its observe). */
+#define PG_FUSED_MAX_OBS 8
+
 /* The tables a fused stepper runs: four stages, every a_rs (r > s) nonzero, noise at every
  * stage (q_s != 0): Kasdin's SRK4, the default. Others take pg_srk_step. */
 #define PG_FUSED_STAGES 4
@@ -38,17 +41,32 @@ typedef struct pg_fused {
 #undef PG_FUSED
     } model;
     union {
-#define PG_FUSED(id, model_t, model_of, model_drift, n_model, ex_t, ...) ex_t id;
+#define PG_FUSED(id, model_t, model_of, model_drift, n_model, model_observe, n_obs, ex_t, ...) ex_t id;
 #include "run/fused.def"
 #undef PG_FUSED
     } ex;
+    /* with reducers bound (pg_fused_bind_reducers): observable k's running max |y| (the
+     * t_peak slot 0 that peak shares), its time, and its sum of y^2 (time_rms), rows of acc */
+    int reduce;
+    double *peak[PG_FUSED_MAX_OBS], *t_peak[PG_FUSED_MAX_OBS], *sum_sq[PG_FUSED_MAX_OBS];
 } pg_fused;
 
 /* 1 and fu ready when point pp, integrated with table tab as the system sde, has a fused
  * stepper; 0 when it takes pg_srk_step. */
 int pg_fused_prepare(const pg_plan_point *pp, const pg_srk_table *tab, const pg_sde *sde, pg_fused *fu);
 
-/* One step of size h from t, as pg_srk_step(tab, sde, t, h, x, z, ...) would make it. */
-void pg_fused_step(const pg_fused *fu, double t, double h, double *x, const double *z, int lanes, int stride);
+/* 1 when the point's observables and their reducers can be folded into the step as well:
+ * the model's lane form has them (every observable of the model), and the layout keeps
+ * exactly t_peak and time_rms of each, peak sharing t_peak's slot (the default reducers);
+ * fu then updates the accumulators of acc (rows of stride lanes) in the step, as
+ * run/block.c's observe + track would. 0: the step alone is fused. */
+int pg_fused_bind_reducers(pg_fused *fu, const pg_plan_point *pp, const pg_stats_layout *lay, double *acc,
+                           int stride);
+
+/* One step of size h from t, as pg_srk_step(tab, sde, t, h, x, z, ...) would make it; with
+ * reducers bound, the new state's observables then enter them as the sample at time
+ * t_sample (the reducers' time, in the job's unit). */
+void pg_fused_step(const pg_fused *fu, double t, double h, double *x, const double *z, int lanes, int stride,
+                   double t_sample);
 
 #endif
