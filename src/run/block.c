@@ -147,9 +147,12 @@ static void observe_state(const pg_model *m, const pg_system *sys, pg_block_work
 /* Steps between polls of the stop flag: long blocks still stop within a fraction of a second. */
 #define STOP_POLL_STEPS 4096
 
+/* integrate's return when PAGODA_STEPPER=fused and the point has no fused stepper */
+#define NO_FUSED_STEPPER (-2)
+
 /* One pass over the time grid. Lanes in w->exclude are integrated (their noise is part of
  * the block's random stream) but kept out of the ensemble sums. Returns the lanes lost to
- * divergence, or -1 when stopped. */
+ * divergence, -1 when stopped, or NO_FUSED_STEPPER. */
 static int integrate(const pg_plan *plan, int p, int b, pg_block_work *w, pg_block_stats *out)
 {
     const pg_job *job = plan->job;
@@ -167,7 +170,9 @@ static int integrate(const pg_plan *plan, int p, int b, pg_block_work *w, pg_blo
         pg_system_linear(&sys, &lin);
     const int n_z = pg_srk_normals_per_step(plan->table, &sde);
     pg_fused fused;
-    const int use_fused = !plan->generic_stepper && pg_fused_prepare(pp, plan->table, &sde, &fused);
+    const int use_fused = plan->stepper != PG_STEPPER_GENERIC && pg_fused_prepare(pp, plan->table, &sde, &fused);
+    if (plan->stepper == PG_STEPPER_FUSED && !use_fused)
+        return NO_FUSED_STEPPER;
     pg_rng rng;
     pg_rng_init(&rng, job->seed, job->common_random_numbers ? 0u : (uint32_t)p + 1u);
     rng.normal = (pg_rng_normal)job->normal;
@@ -239,6 +244,12 @@ int pg_block_run(const pg_plan *plan, int p, int b, pg_block_work *w, pg_block_s
 
     memset(w->exclude, 0, (size_t)w->stride);
     int lost = integrate(plan, p, b, w, out);
+    if (lost == NO_FUSED_STEPPER) {
+        pg_block_stats_free(out);
+        return PG_FAIL(err, PG_ERUNTIME, "PAGODA_STEPPER=fused: point %d (model %s, excitation %s) has no fused "
+                       "stepper (run/fused.def)", p, plan->pt[p].model.type->schema.name,
+                       plan->pt[p].ex.type->schema.name);
+    }
     if (lost > 0) {
         /* A lane diverged after it had entered the sums: integrate the block again with
          * it excluded from the start. The streams are counter-based, so the second pass

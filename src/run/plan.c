@@ -275,14 +275,14 @@ int pg_plan_build(pg_plan *plan, const pg_job *job, pg_error *err)
 {
     memset(plan, 0, sizeof *plan);
     plan->job = job;
-    /* which stepper the points may take: auto (a fused one where run/fused.def has the
-     * point's pair) or generic (pg_srk_step everywhere: the reference the fused ones are
-     * compared with, tests/physics/test_fused_stepper.py) */
     const char *stepper = getenv("PAGODA_STEPPER");
     if (stepper && stepper[0] && strcmp(stepper, "auto") != 0) {
-        if (strcmp(stepper, "generic") != 0)
-            return PG_FAIL(err, PG_EINPUT, "PAGODA_STEPPER=%s: unknown stepper choice (auto or generic)", stepper);
-        plan->generic_stepper = 1;
+        if (strcmp(stepper, "generic") == 0)
+            plan->stepper = PG_STEPPER_GENERIC;
+        else if (strcmp(stepper, "fused") == 0)
+            plan->stepper = PG_STEPPER_FUSED;
+        else
+            return PG_FAIL(err, PG_EINPUT, "PAGODA_STEPPER=%s: unknown stepper (auto, generic or fused)", stepper);
     }
     plan->table = pg_srk_table_find(job->integrator);
     plan->n_points = job->n_points;

@@ -22,6 +22,12 @@ typedef struct pg_plan_point {
     int n_input_entry;
 } pg_plan_point;
 
+/* Which stepper a point takes (PAGODA_STEPPER): auto, a fused one where run/fused.def has
+ * the point's pair and pg_srk_step elsewhere; generic, pg_srk_step everywhere (the reference
+ * the fused ones are compared with); fused, a fused one or the block fails (the tests' way
+ * to know that a fused stepper ran). */
+typedef enum pg_stepper_choice { PG_STEPPER_AUTO, PG_STEPPER_GENERIC, PG_STEPPER_FUSED } pg_stepper_choice;
+
 typedef struct pg_plan {
     const pg_job *job;
     const pg_srk_table *table;
@@ -36,7 +42,7 @@ typedef struct pg_plan {
     int max_aux, max_input, max_feedback, max_noise, max_scratch_rows;
     int stride;         /* lanes rounded up for the random-number quantum */
     char warning[1200]; /* the accuracy warning, empty when none */
-    int generic_stepper; /* PAGODA_STEPPER=generic: no point takes a fused stepper (run/fused.h) */
+    pg_stepper_choice stepper; /* PAGODA_STEPPER (run/fused.h) */
 } pg_plan;
 
 int pg_plan_build(pg_plan *plan, const pg_job *job, pg_error *err);

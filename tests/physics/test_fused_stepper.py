@@ -1,0 +1,127 @@
+"""The fused steppers (run/fused.h, run/fused.def) against the generic table-driven
+pg_srk_step: a fused step makes the same operations in the same order (ISO C's
+-ffp-contract=off everywhere), so on every vector path its results must equal the generic
+stepper's bit for bit, for the fused step alone (model.energy = true: the observables and
+their reducers stay with eb_observe and the reducer passes) and for the step with the
+observables folded into t_peak / time_rms (the default reducers).
+
+PAGODA_STEPPER=fused makes a run fail unless every point took a fused stepper, so each
+comparison knows the fused kernel ran (an `auto` run that silently fell back would compare
+the generic stepper with itself); PAGODA_STEPPER=generic forces pg_srk_step.
+
+The jobs: 2 design points x 150 realizations in blocks of 64, 64 and 22 lanes (a block
+that is not a multiple of any vector width: the vectorised loop's remainder), the
+strong-form and the energy cubic terms, the Shinozuka-Sato envelope and none, per-realization
+values and samples."""
+import os
+import subprocess
+
+import h5py
+import numpy as np
+import pytest
+
+import pagoda_physics as pp
+
+PATHS = ("baseline", "avx2", "avx512")
+COMPARED = ("results", "samples", "design", "coefficients", "time")
+
+
+def job(name, cubic="strong_form", envelope=True, energy=False):
+    exc = dict(type="kanai_tajimi", units="dimensionless", S0=1.0e-6, omega_g=9.42, zeta_g=0.4)
+    if envelope:
+        exc["envelope"] = dict(type="shinozuka_sato", beta1=0.05, beta2=0.1)
+    model = dict(form="single_mode", modes=3, mode=1, cubic=cubic, preset="thesis_table_3_1")
+    if energy:
+        model["energy"] = True
+    return dict(
+        job=dict(name=name, model="eb_outrigger", seed=20191219, realizations=150, dt=0.05,
+                 duration=15.0, output_every=10, block=64),
+        model=model, excitation=exc, sweep=dict(position=[0.3, 0.7]),
+        output=dict(per_realization=True, samples=3))
+
+
+CASES = {
+    "strong_form": job("fused-strong"),                                  # step + reducers fused
+    "energy_cubic_stationary": job("fused-energy", cubic="energy", envelope=False),
+    "energy_observable": job("fused-obs", energy=True),                  # the step alone fused
+}
+COUPLED = dict(
+    job=dict(name="fused-coupled", model="eb_outrigger", seed=1, realizations=16, dt=0.02, duration=0.2,
+             output_every=5),
+    model=dict(form="coupled", modes=2, positions=[0.5]),
+    excitation=dict(type="kanai_tajimi", units="dimensionless", S0=1.0e-4, omega_g=9.42, zeta_g=0.4),
+    output=dict(per_realization=False, samples=0))
+
+
+def run(tmp_path, spec, name, path, stepper):
+    reason = pp.binary_missing_reason()
+    if reason:
+        pytest.skip(reason)
+    cfg = tmp_path / f"{name}.cfg"
+    cfg.write_text(pp.job_text(spec))
+    out = tmp_path / f"{name}-{path}-{stepper}.h5"
+    env = dict(os.environ, OMP_NUM_THREADS="1", PAGODA_ISA=path, PAGODA_STEPPER=stepper,
+               OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    proc = subprocess.run([str(pp.pagoda_bin()), "run", str(cfg), "-o", str(out), "--quiet"], env=env,
+                          cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    return proc, out
+
+
+def runnable_paths(tmp_path):
+    reason = pp.binary_missing_reason()
+    if reason:
+        pytest.skip(reason)
+    found = []
+    for path in PATHS:
+        env = dict(os.environ, PAGODA_ISA=path)
+        if subprocess.run([str(pp.pagoda_bin()), "--version"], env=env, capture_output=True).returncode == 0:
+            found.append(path)
+    return found
+
+
+def datasets(file):
+    found = {}
+    with h5py.File(file, "r") as f:
+        for g in COMPARED:
+            if g not in f:
+                continue
+            if isinstance(f[g], h5py.Dataset):
+                found[g] = np.asarray(f[g][()])
+            else:
+                f[g].visititems(lambda n, o, g=g: found.__setitem__(f"{g}/{n}", np.asarray(o[()]))
+                                if isinstance(o, h5py.Dataset) else None)
+    return found
+
+
+@pytest.mark.quick
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_fused_equals_generic_bit_for_bit(tmp_path, case):
+    for path in runnable_paths(tmp_path):
+        fused, f_out = run(tmp_path, CASES[case], case, path, "fused")
+        assert fused.returncode == 0, f"{case} on {path}: no fused stepper ran:\n{fused.stderr}"
+        generic, g_out = run(tmp_path, CASES[case], case, path, "generic")
+        assert generic.returncode == 0, generic.stderr
+        a, b = datasets(f_out), datasets(g_out)
+        assert sorted(a) == sorted(b)
+        assert "results/theta/peak" in a and "samples/theta" in a
+        # the runs are not trivial: the response is random, nonzero, and differs between points
+        peak = a["results/theta/peak"]
+        assert np.all(np.isfinite(peak)) and np.all(peak > 0) and not np.array_equal(peak[0], peak[1])
+        differ = [n for n in a if a[n].dtype != b[n].dtype or a[n].shape != b[n].shape
+                  or a[n].tobytes() != b[n].tobytes()]
+        assert not differ, f"{case} on {path}: fused and generic steppers differ in {differ}"
+
+
+@pytest.mark.quick
+def test_a_point_without_fused_stepper(tmp_path):
+    """auto falls back to pg_srk_step; PAGODA_STEPPER=fused refuses the point in one line
+    (exit 2: found while running); an unknown PAGODA_STEPPER is bad input (exit 1)."""
+    auto, _ = run(tmp_path, COUPLED, "coupled", "baseline", "auto")
+    assert auto.returncode == 0, auto.stderr
+    fused, _ = run(tmp_path, COUPLED, "coupled2", "baseline", "fused")
+    assert fused.returncode == 2, fused.stderr
+    errors = [l for l in fused.stderr.splitlines() if "error" in l]
+    assert len(errors) == 1 and "PAGODA_STEPPER=fused" in errors[0] and "no fused stepper" in errors[0], fused.stderr
+    bad, out = run(tmp_path, COUPLED, "coupled3", "baseline", "sometimes")
+    assert bad.returncode == 1 and "PAGODA_STEPPER=sometimes" in bad.stderr, bad.stderr
+    assert not out.exists()
