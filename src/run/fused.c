@@ -99,7 +99,14 @@
                      *restrict z1 = z + (size_t)fu->z_row[1] * stride,                                            \
                      *restrict z2 = z + (size_t)fu->z_row[2] * stride,                                            \
                      *restrict z3 = z + (size_t)fu->z_row[3] * stride;                                            \
-        double *const *pk = fu->peak, *const *tp = fu->t_peak, *const *sq = fu->sum_sq;                          \
+        /* the accumulator rows as locals: no store through them can change them, so they are    \
+         * loop-invariant (read through fu, AVX2 would need a scatter for every update) */        \
+        double *pk[n_obs], *tp[n_obs], *sq[n_obs];                                                                \
+        for (int k = 0; k < n_obs; ++k) {                                                                         \
+            pk[k] = fu->peak[k];                                                                                  \
+            tp[k] = fu->t_peak[k];                                                                                \
+            sq[k] = fu->sum_sq[k];                                                                                \
+        }                                                                                                         \
         if (fu->reduce) {                                                                                         \
             PG_FUSED_LANE(1, model_drift, model_observe, ex_output, ex_drift)                                     \
         } else {                                                                                                  \
@@ -177,6 +184,13 @@ int pg_fused_bind_reducers(pg_fused *fu, const pg_plan_point *pp, const pg_stats
 {
     const pg_model *m = &pp->model;
     fu->reduce = 0;
+#if !defined(__AVX__)
+    /* t_peak's select is a conditional store to GCC, which it vectorises with AVX's masked
+     * stores only: on the baseline path (SSE2) the whole folded loop would stay scalar and
+     * be slower than the step alone plus the reducers' own loops */
+    (void)pp; (void)lay; (void)acc; (void)stride;
+    return 0;
+#endif
     const int n_obs = kernel_observables(fu->kernel);
     if (m->type->observe_input || m->n_obs != n_obs || lay->n_obs != n_obs || n_obs > PG_FUSED_MAX_OBS)
         return 0;
