@@ -11,6 +11,7 @@
 #include <stdlib.h>
 
 #include "models/model.h"
+#include "models/sdof_lane.h"
 
 typedef struct sdof_params {
     double omega, zeta, mass;
@@ -110,6 +111,17 @@ static void sdof_observe(const pg_model *m, const double *x, const double *aux, 
         obs[stride + l] = x[stride + l];
         obs[2 * stride + l] = -(co->c * x[stride + l] + co->k * x[l]);
     }
+}
+
+extern const pg_model_type pg_model_sdof;
+
+int pg_sdof_lane_of(const pg_model *m, pg_sdof_lane *k)
+{
+    if (m->type != &pg_model_sdof || m->input != PG_CHANNEL_GROUND_ACCEL)
+        return 0;
+    const sdof_coefficients *co = m->impl;
+    *k = (pg_sdof_lane){.k = co->k, .c = co->c};
+    return 1;
 }
 
 const pg_model_type pg_model_sdof = {

@@ -12,6 +12,7 @@
 #include "core/srk.h"
 #include "excite/kanai_tajimi_lane.h"
 #include "models/eb_outrigger_lane.h"
+#include "models/sdof_lane.h"
 #include "run/plan.h"
 
 /* The most observables a fused stepper reduces (a model with more keeps its observe). */

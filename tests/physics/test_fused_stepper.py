@@ -12,7 +12,9 @@ the generic stepper with itself); PAGODA_STEPPER=generic forces pg_srk_step.
 The jobs: 2 design points x 150 realizations in blocks of 64, 64 and 22 lanes (a block
 that is not a multiple of any vector width: the vectorised loop's remainder), the
 strong-form and the energy cubic terms, the Shinozuka-Sato envelope and none, per-realization
-values and samples."""
+values and samples; and the second pair of run/fused.def, the sdof model (SI) under
+Kanai-Tajimi. On the baseline path (SSE2) the reducers are never folded (run/fused.c), so
+there the comparison covers the step alone."""
 import os
 import subprocess
 
@@ -44,7 +46,17 @@ CASES = {
     "strong_form": job("fused-strong"),                                  # step + reducers fused
     "energy_cubic_stationary": job("fused-energy", cubic="energy", envelope=False),
     "energy_observable": job("fused-obs", energy=True),                  # the step alone fused
+    # the second pair of run/fused.def: the sdof model (SI) under Kanai-Tajimi, an envelope
+    "sdof": dict(
+        job=dict(name="fused-sdof", model="sdof", seed=424242, realizations=150, dt=0.005, duration=2.0,
+                 output_every=20, block=64),
+        model=dict(zeta=0.05),
+        excitation=dict(type="kanai_tajimi", units="SI", S0=0.02, omega_g=9.42, zeta_g=0.4,
+                        envelope=dict(type="shinozuka_sato", beta1=0.5, beta2=1.0)),
+        sweep=dict(model=dict(omega=[6.0, 12.0])),
+        output=dict(per_realization=True, samples=3)),
 }
+FIRST_OBS = {"sdof": "x"}
 COUPLED = dict(
     job=dict(name="fused-coupled", model="eb_outrigger", seed=1, realizations=16, dt=0.02, duration=0.2,
              output_every=5),
@@ -103,9 +115,10 @@ def test_fused_equals_generic_bit_for_bit(tmp_path, case):
         assert generic.returncode == 0, generic.stderr
         a, b = datasets(f_out), datasets(g_out)
         assert sorted(a) == sorted(b)
-        assert "results/theta/peak" in a and "samples/theta" in a
+        obs = FIRST_OBS.get(case, "theta")
+        assert f"results/{obs}/peak" in a and f"samples/{obs}" in a
         # the runs are not trivial: the response is random, nonzero, and differs between points
-        peak = a["results/theta/peak"]
+        peak = a[f"results/{obs}/peak"]
         assert np.all(np.isfinite(peak)) and np.all(peak > 0) and not np.array_equal(peak[0], peak[1])
         differ = [n for n in a if a[n].dtype != b[n].dtype or a[n].shape != b[n].shape
                   or a[n].tobytes() != b[n].tobytes()]
