@@ -125,16 +125,44 @@ def test_fused_equals_generic_bit_for_bit(tmp_path, case):
         assert not differ, f"{case} on {path}: fused and generic steppers differ in {differ}"
 
 
+def short(spec, **changes):
+    """spec with fewer realizations and steps, and the changes {group: {key: value}} made"""
+    out = {g: dict(v) for g, v in spec.items()}
+    out["job"].update(realizations=16, duration=1.0)
+    for group, kv in changes.items():
+        out.setdefault(group, {}).update(kv)
+    return out
+
+
+# points the fused stepper must leave to pg_srk_step: another model form, a table with a
+# different shape, an inertia term its lane drift lacks, a coloured noise (the source's own
+# states and drift)
+NOT_FUSED = {
+    "coupled": COUPLED,
+    "euler_maruyama": short(CASES["strong_form"], job=dict(integrator="euler_maruyama")),
+    "rk4_deterministic": short(CASES["strong_form"], job=dict(integrator="rk4"),
+                               excitation=dict(S0=0.0)),
+    "inextensible": short(CASES["strong_form"], model=dict(cubic="inextensible")),
+    "ornstein_uhlenbeck": short(CASES["strong_form"],
+                                excitation=dict(noise=dict(type="ornstein_uhlenbeck", tau=0.5))),
+}
+
+
 @pytest.mark.quick
-def test_a_point_without_fused_stepper(tmp_path):
+@pytest.mark.parametrize("case", sorted(NOT_FUSED))
+def test_a_point_without_fused_stepper(tmp_path, case):
     """auto falls back to pg_srk_step; PAGODA_STEPPER=fused refuses the point in one line
-    (exit 2: found while running); an unknown PAGODA_STEPPER is bad input (exit 1)."""
-    auto, _ = run(tmp_path, COUPLED, "coupled", "baseline", "auto")
+    (exit 2: found while running)."""
+    auto, _ = run(tmp_path, NOT_FUSED[case], case, "baseline", "auto")
     assert auto.returncode == 0, auto.stderr
-    fused, _ = run(tmp_path, COUPLED, "coupled2", "baseline", "fused")
+    fused, _ = run(tmp_path, NOT_FUSED[case], case + "2", "baseline", "fused")
     assert fused.returncode == 2, fused.stderr
     errors = [l for l in fused.stderr.splitlines() if "error" in l]
     assert len(errors) == 1 and "PAGODA_STEPPER=fused" in errors[0] and "no fused stepper" in errors[0], fused.stderr
+
+
+@pytest.mark.quick
+def test_an_unknown_stepper_is_bad_input(tmp_path):
     bad, out = run(tmp_path, COUPLED, "coupled3", "baseline", "sometimes")
     assert bad.returncode == 1 and "PAGODA_STEPPER=sometimes" in bad.stderr, bad.stderr
     assert not out.exists()
