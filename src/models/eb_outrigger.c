@@ -693,6 +693,29 @@ int pg_eb_single_lane_of(const pg_model *m, pg_eb_single_lane *k)
     return 1;
 }
 
+int pg_eb_coupled_lane_of(const pg_model *m, int M, pg_eb_coupled_lane *k)
+{
+    if (m->type != &pg_model_eb_outrigger || m->input != PG_CHANNEL_GROUND_ACCEL || M > PG_EB_LANE_MAX_MODES)
+        return 0;
+    const eb_coefficients *co = coefficients_of(m);
+    if (!co->coupled || co->M != M || co->cubic == CUBIC_INEXTENSIBLE || co->energy)
+        return 0;
+    memset(k, 0, sizeof *k);
+    k->stretching = co->cubic == CUBIC_ENERGY || co->cubic == CUBIC_STRONG_FORM;
+    k->gamma = co->gamma;
+    for (int n = 0; n < M; ++n) {
+        k->rate[n] = co->rate[n];
+        k->V[n] = co->P[n] / co->mass[n];   /* as coupled_drift divides */
+        k->tipn[n] = co->tipn[n];
+        for (int j = 0; j < M; ++j) {
+            k->hM[n][j] = co->hM[n][j];
+            k->kK[n][j] = co->kK[n][j];
+            k->A[n][j] = co->A[n][j];
+        }
+    }
+    return 1;
+}
+
 /* The lateral velocity at each load point, sum_n X_n(xi_g) theta_n' (L per unit tau). */
 static void eb_expose(const pg_model *m, const double *x, double *out, int lanes, int stride)
 {

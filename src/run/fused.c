@@ -8,15 +8,22 @@
  * overlap at run time, more pairs than it is willing to check, and leave the loop scalar.
  * (OpenMP's "omp simd" would promise it too, but makes the per-lane arrays below "simd
  * arrays" in memory instead of registers, and is slower than the generic stepper.) */
+/* The loops over a lane's rows (and observables) must be unrolled completely before the
+ * vectoriser sees the lane loop: left as loops (GCC stops peeling at its size limits for
+ * the 12 rows of the coupled form), the per-lane arrays stay in memory and the lane loop
+ * scalar. */
 #if defined(__GNUC__) && !defined(__clang__)
 #define PG_FUSED_SIMD _Pragma("GCC ivdep")
+#define PG_FUSED_UNROLL _Pragma("GCC unroll 32")
 #else
 #define PG_FUSED_SIMD
+#define PG_FUSED_UNROLL
 #endif
 
 /* K of every row at stage s: h f, plus the noise for the noise row (pg_srk_step's
  * f h + g z, the same two products and sum). */
 #define PG_FUSED_K(s, zrow)                                                                                   \
+    PG_FUSED_UNROLL                                                                                           \
     for (int i = 0; i < N; ++i)                                                                               \
         K[i] = f[i] * h;                                                                                      \
     K[noise_row] = f[noise_row] * h + g[s] * zrow[l];
@@ -31,11 +38,13 @@
     PG_FUSED_SIMD                                                                                             \
     for (int l = 0; l < lanes; ++l) {                                                                         \
         double x0[N], i1[N], i2[N], i3[N], end[N], f[N], K[N];                                                \
+        PG_FUSED_UNROLL                                                                                       \
         for (int i = 0; i < N; ++i)                                                                           \
             x0[i] = x[(size_t)i * stride + l];                                                                \
         model_drift(&mk, x0, ex_output(&st[0], x0 + n_model), f);                                             \
         ex_drift(&ek, x0 + n_model, f + n_model);                                                             \
         PG_FUSED_K(0, z0)                                                                                     \
+        PG_FUSED_UNROLL                                                                                       \
         for (int i = 0; i < N; ++i) {                                                                         \
             i1[i] = x0[i] + a10 * K[i];                                                                       \
             i2[i] = x0[i] + a20 * K[i];                                                                       \
@@ -45,6 +54,7 @@
         model_drift(&mk, i1, ex_output(&st[1], i1 + n_model), f);                                             \
         ex_drift(&ek, i1 + n_model, f + n_model);                                                             \
         PG_FUSED_K(1, z1)                                                                                     \
+        PG_FUSED_UNROLL                                                                                       \
         for (int i = 0; i < N; ++i) {                                                                         \
             i2[i] += a21 * K[i];                                                                              \
             i3[i] += a31 * K[i];                                                                              \
@@ -53,6 +63,7 @@
         model_drift(&mk, i2, ex_output(&st[2], i2 + n_model), f);                                             \
         ex_drift(&ek, i2 + n_model, f + n_model);                                                             \
         PG_FUSED_K(2, z2)                                                                                     \
+        PG_FUSED_UNROLL                                                                                       \
         for (int i = 0; i < N; ++i) {                                                                         \
             i3[i] += a32 * K[i];                                                                              \
             end[i] += b2 * K[i];                                                                              \
@@ -60,6 +71,7 @@
         model_drift(&mk, i3, ex_output(&st[3], i3 + n_model), f);                                             \
         ex_drift(&ek, i3 + n_model, f + n_model);                                                             \
         PG_FUSED_K(3, z3)                                                                                     \
+        PG_FUSED_UNROLL                                                                                       \
         for (int i = 0; i < N; ++i) {                                                                         \
             end[i] += b3 * K[i];                                                                              \
             x[(size_t)i * stride + l] = end[i];                                                               \
@@ -67,6 +79,7 @@
         if (REDUCE) {                                                                                         \
             double y[n_obs];                                                                                  \
             model_observe(&mk, end, y);                                                                       \
+            PG_FUSED_UNROLL                                                                                   \
             for (int k = 0; k < n_obs; ++k) {                                                                 \
                 const double a = fabs(y[k]);                                                                  \
                 const int higher = a > pk[k][l];                                                              \
@@ -78,7 +91,7 @@
     }
 
 #define PG_FUSED(id, model_t, model_of, model_drift, n_model_, model_observe, n_obs_, ex_t, stage_t, ex_of, ex_stage, \
-                 ex_output, ex_drift, n_ex, ex_noise_row)                                                         \
+                 ex_output, ex_drift, n_ex, ex_noise_row, wide)                                                   \
     static void step_##id(const pg_fused *fu, double t, double h, double *restrict x, const double *restrict z,    \
                           int lanes, int stride, double t_sample)                                                 \
     {                                                                                                             \
@@ -102,6 +115,7 @@
         /* the accumulator rows as locals: no store through them can change them, so they are    \
          * loop-invariant (read through fu, AVX2 would need a scatter for every update) */        \
         double *pk[n_obs], *tp[n_obs], *sq[n_obs];                                                                \
+        PG_FUSED_UNROLL                                                                                           \
         for (int k = 0; k < n_obs; ++k) {                                                                         \
             pk[k] = fu->peak[k];                                                                                  \
             tp[k] = fu->t_peak[k];                                                                                \
@@ -115,6 +129,14 @@
     }
 #include "run/fused.def"
 #undef PG_FUSED
+
+/* The avx512 path (32 vector registers): the pairs marked wide in run/fused.def run fused
+ * there only. */
+#if defined(__AVX512F__)
+#define PG_FUSED_WIDE_PATH 1
+#else
+#define PG_FUSED_WIDE_PATH 0
+#endif
 
 /* The table: four stages, all a_rs below the diagonal nonzero (pg_srk_step would skip a
  * zero one, and x + 0 K is not x for every K), noise at every stage. */
@@ -152,8 +174,9 @@ int pg_fused_prepare(const pg_plan_point *pp, const pg_srk_table *tab, const pg_
     fu->gain = sde->entry[0].gain;
     fu->envelope = &pp->ex.envelope;
 #define PG_FUSED(id, model_t, model_of, model_drift, n_model, model_observe, n_obs, ex_t, stage_t, ex_of, ex_stage, \
-                 ex_output, ex_drift, n_ex, ex_noise_row)                                                         \
-    if (m->n_state == (n_model) && pp->ex.n_state == (n_ex) && sde->n_state == (n_model) + (n_ex) &&              \
+                 ex_output, ex_drift, n_ex, ex_noise_row, wide)                                                   \
+    if ((!(wide) || PG_FUSED_WIDE_PATH) && m->n_state == (n_model) && pp->ex.n_state == (n_ex) &&             \
+        sde->n_state == (n_model) + (n_ex) &&                                                                      \
         sde->entry[0].row == (n_model) + (ex_noise_row) && model_of(m, &fu->model.id) &&                          \
         ex_of(&pp->ex, &fu->ex.id)) {                                                                              \
         fu->kernel = PG_FUSED_##id;                                                                                \

@@ -12,8 +12,9 @@ the generic stepper with itself); PAGODA_STEPPER=generic forces pg_srk_step.
 The jobs: 2 design points x 150 realizations in blocks of 64, 64 and 22 lanes (a block
 that is not a multiple of any vector width: the vectorised loop's remainder), the
 strong-form and the energy cubic terms, the Shinozuka-Sato envelope and none, per-realization
-values and samples; and the second pair of run/fused.def, the sdof model (SI) under
-Kanai-Tajimi. On the baseline path (SSE2) the reducers are never folded (run/fused.c), so
+values and samples; the second pair of run/fused.def, the sdof model (SI) under
+Kanai-Tajimi; and the coupled 5-mode form, fused on the avx512 path only (elsewhere
+PAGODA_STEPPER=fused must refuse it). On the baseline path (SSE2) the reducers are never folded (run/fused.c), so
 there the comparison covers the step alone."""
 import os
 import subprocess
@@ -55,8 +56,19 @@ CASES = {
                         envelope=dict(type="shinozuka_sato", beta1=0.5, beta2=1.0)),
         sweep=dict(model=dict(omega=[6.0, 12.0])),
         output=dict(per_realization=True, samples=3)),
+    # the coupled 5-mode form (12 states), fused on the avx512 path only (run/fused.def: wide)
+    "coupled5": dict(
+        job=dict(name="fused-coupled5", model="eb_outrigger", seed=20191219, realizations=150, dt=0.01,
+                 duration=3.0, output_every=10, block=64),
+        model=dict(form="coupled", modes=5, cubic="strong_form", preset="thesis_table_3_1"),
+        excitation=dict(type="kanai_tajimi", units="dimensionless", S0=1.0e-6, omega_g=9.42, zeta_g=0.4,
+                        envelope=dict(type="shinozuka_sato", beta1=0.05, beta2=0.1)),
+        sweep=dict(positions=[[0.3], [0.7]]),
+        output=dict(per_realization=True, samples=3)),
 }
-FIRST_OBS = {"sdof": "x"}
+FIRST_OBS = {"sdof": "x", "coupled5": "q1"}
+# the pairs fused on some paths only: elsewhere PAGODA_STEPPER=fused must refuse them
+ONLY_ON = {"coupled5": ("avx512",)}
 COUPLED = dict(
     job=dict(name="fused-coupled", model="eb_outrigger", seed=1, realizations=16, dt=0.02, duration=0.2,
              output_every=5),
@@ -110,6 +122,9 @@ def datasets(file):
 def test_fused_equals_generic_bit_for_bit(tmp_path, case):
     for path in runnable_paths(tmp_path):
         fused, f_out = run(tmp_path, CASES[case], case, path, "fused")
+        if case in ONLY_ON and path not in ONLY_ON[case]:
+            assert fused.returncode == 2 and "no fused stepper" in fused.stderr, fused.stderr
+            continue
         assert fused.returncode == 0, f"{case} on {path}: no fused stepper ran:\n{fused.stderr}"
         generic, g_out = run(tmp_path, CASES[case], case, path, "generic")
         assert generic.returncode == 0, generic.stderr
