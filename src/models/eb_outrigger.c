@@ -698,7 +698,9 @@ int pg_eb_coupled_lane_of(const pg_model *m, int M, pg_eb_coupled_lane *k)
     if (m->type != &pg_model_eb_outrigger || m->input != PG_CHANNEL_GROUND_ACCEL || M > PG_EB_LANE_MAX_MODES)
         return 0;
     const eb_coefficients *co = coefficients_of(m);
-    if (!co->coupled || co->M != M || co->cubic == CUBIC_INEXTENSIBLE || co->energy)
+    /* with the energy observable the model has one more than the lane form observes: the
+     * fused stepper then leaves the observables to eb_observe (run/fused.c) */
+    if (!co->coupled || co->M != M || co->cubic == CUBIC_INEXTENSIBLE)
         return 0;
     memset(k, 0, sizeof *k);
     k->stretching = co->cubic == CUBIC_ENERGY || co->cubic == CUBIC_STRONG_FORM;

@@ -38,9 +38,9 @@ static inline void pg_eb_single_lane_drift(const pg_eb_single_lane *k, const dou
     dx[1] = -k->damping * x[1] - q + k->beta * q * q * q - k->V * a;
 }
 
-/* The coupled form without the inextensible terms (cubic energy, strong_form or none) and
- * without the energy observable: states [theta_1..theta_M, theta_1'..theta_M'], observables
- * q1..qM, tip, tip_dot. */
+/* The coupled form without the inextensible terms (cubic energy, strong_form or none):
+ * states [theta_1..theta_M, theta_1'..theta_M'], observables q1..qM, tip, tip_dot (not the
+ * optional energy: with it the fused stepper leaves the observables to eb_observe). */
 #define PG_EB_LANE_MAX_MODES 5
 typedef struct pg_eb_coupled_lane {
     int stretching;           /* the cubic term (theta^T A theta)(K theta)_n is on */

@@ -66,9 +66,11 @@ CASES = {
         sweep=dict(positions=[[0.3], [0.7]]),
         output=dict(per_realization=True, samples=3)),
 }
-FIRST_OBS = {"sdof": "x", "coupled5": "q1"}
+CASES["coupled5_energy"] = {g: dict(v) for g, v in CASES["coupled5"].items()}
+CASES["coupled5_energy"]["model"]["energy"] = True   # the step alone fused
+FIRST_OBS = {"sdof": "x", "coupled5": "q1", "coupled5_energy": "q1"}
 # the pairs fused on some paths only: elsewhere PAGODA_STEPPER=fused must refuse them
-ONLY_ON = {"coupled5": ("avx512",)}
+ONLY_ON = {"coupled5": ("avx512",), "coupled5_energy": ("avx512",)}
 COUPLED = dict(
     job=dict(name="fused-coupled", model="eb_outrigger", seed=1, realizations=16, dt=0.02, duration=0.2,
              output_every=5),
