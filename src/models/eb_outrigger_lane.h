@@ -93,6 +93,9 @@ int pg_eb_coupled_lane_of(const pg_model *m, int M, pg_eb_coupled_lane *k);
         obs[M] = tip;                                                                                             \
         obs[M + 1] = tipd;                                                                                        \
     }
+PG_EB_COUPLED_LANE(2)
+PG_EB_COUPLED_LANE(3)
+PG_EB_COUPLED_LANE(4)
 PG_EB_COUPLED_LANE(5)
 
 static inline void pg_eb_single_lane_observe(const pg_eb_single_lane *k, const double *x, double *obs)
