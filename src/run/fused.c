@@ -1,5 +1,6 @@
 #include <math.h>
 #include <stddef.h>
+#include <string.h>
 
 #include "run/fused.h"
 
@@ -157,7 +158,7 @@ static int table_fits(const pg_srk_table *tab)
 int pg_fused_prepare(const pg_plan_point *pp, const pg_srk_table *tab, const pg_sde *sde, pg_fused *fu)
 {
     const pg_model *m = &pp->model;
-    fu->reduce = 0;
+    memset(fu, 0, sizeof *fu);   /* no reducers bound, no row pointer left indeterminate */
     /* one noise, one plain entry (no Brownian path), no white input on the model's rows,
      * the model's state plain (no stiff part, no state update after the step) */
     if (m->stiff_linear || m->type->update || pp->n_input_entry > 0 || !table_fits(tab) ||
