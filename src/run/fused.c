@@ -21,6 +21,14 @@
 #define PG_FUSED_UNROLL
 #endif
 
+/* The avx512 path (32 vector registers): the pairs marked wide in run/fused.def run fused
+ * there only. */
+#if defined(__AVX512F__)
+#define PG_FUSED_WIDE_PATH 1
+#else
+#define PG_FUSED_WIDE_PATH 0
+#endif
+
 /* K of every row at stage s: h f, plus the noise for the noise row (pg_srk_step's
  * f h + g z, the same two products and sum). */
 #define PG_FUSED_K(s, zrow)                                                                                   \
@@ -98,6 +106,8 @@
     {                                                                                                             \
         enum { n_model = (n_model_), N = (n_model_) + (n_ex), noise_row = (n_model_) + (ex_noise_row),            \
                n_obs = (n_obs_) };                                                                                \
+        if ((wide) && !PG_FUSED_WIDE_PATH)                                                                        \
+            return; /* never taken (pg_fused_prepare): the dead kernel costs no code */                          \
         const model_t mk = fu->model.id;                                                                          \
         const ex_t ek = fu->ex.id;                                                                                \
         stage_t st[PG_FUSED_STAGES];                                                                              \
@@ -130,14 +140,6 @@
     }
 #include "run/fused.def"
 #undef PG_FUSED
-
-/* The avx512 path (32 vector registers): the pairs marked wide in run/fused.def run fused
- * there only. */
-#if defined(__AVX512F__)
-#define PG_FUSED_WIDE_PATH 1
-#else
-#define PG_FUSED_WIDE_PATH 0
-#endif
 
 /* The table: four stages, all a_rs below the diagonal nonzero (pg_srk_step would skip a
  * zero one, and x + 0 K is not x for every K), noise at every stage. */
