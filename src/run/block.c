@@ -4,6 +4,7 @@
 
 #include "core/rng.h"
 #include "run/block.h"
+#include "run/fused.h"
 #include "run/system.h"
 
 static size_t rows(int n)
@@ -146,9 +147,12 @@ static void observe_state(const pg_model *m, const pg_system *sys, pg_block_work
 /* Steps between polls of the stop flag: long blocks still stop within a fraction of a second. */
 #define STOP_POLL_STEPS 4096
 
+/* integrate's return when PAGODA_STEPPER=fused and the point has no fused stepper */
+#define NO_FUSED_STEPPER (-2)
+
 /* One pass over the time grid. Lanes in w->exclude are integrated (their noise is part of
  * the block's random stream) but kept out of the ensemble sums. Returns the lanes lost to
- * divergence, or -1 when stopped. */
+ * divergence, -1 when stopped, or NO_FUSED_STEPPER. */
 static int integrate(const pg_plan *plan, int p, int b, pg_block_work *w, pg_block_stats *out)
 {
     const pg_job *job = plan->job;
@@ -165,6 +169,10 @@ static int integrate(const pg_plan *plan, int p, int b, pg_block_work *w, pg_blo
     if (m->stiff_linear)
         pg_system_linear(&sys, &lin);
     const int n_z = pg_srk_normals_per_step(plan->table, &sde);
+    pg_fused fused;
+    const int use_fused = plan->stepper != PG_STEPPER_GENERIC && pg_fused_prepare(pp, plan->table, &sde, &fused);
+    if (plan->stepper == PG_STEPPER_FUSED && !use_fused)
+        return NO_FUSED_STEPPER;
     pg_rng rng;
     pg_rng_init(&rng, job->seed, job->common_random_numbers ? 0u : (uint32_t)p + 1u);
     rng.normal = (pg_rng_normal)job->normal;
@@ -181,6 +189,9 @@ static int integrate(const pg_plan *plan, int p, int b, pg_block_work *w, pg_blo
             w->aux[i * s + l] = m->aux_initial[i];
     memset(w->valid, 1, s);
     start_reducers(w, &plan->layout, lanes);
+    /* a fused step may fold the observables into the reducers as well: then the model's
+     * observe runs only where the records (and the final divergence check) read them */
+    const int fused_reduce = use_fused && pg_fused_bind_reducers(&fused, pp, &plan->layout, w->acc, w->stride);
 
     observe_state(m, &sys, w, 0.0, lanes);
     track(w, &plan->layout, lanes, 0, 0.0);
@@ -194,15 +205,21 @@ static int integrate(const pg_plan *plan, int p, int b, pg_block_work *w, pg_blo
         if (m->stiff_linear)
             pg_srk_step_exponential(plan->table, &sde, &lin, (double)step * pp->h, pp->h, w->x, w->z, &w->srk,
                                     lanes);
+        else if (use_fused)
+            pg_fused_step(&fused, (double)step * pp->h, pp->h, w->x, w->z, lanes, w->stride,
+                          (double)(step + 1) * pp->dt_job);
         else
             pg_srk_step(plan->table, &sde, (double)step * pp->h, pp->h, w->x, w->z, &w->srk, lanes);
         if (m->type->update)
             m->type->update(m, (double)(step + 1) * pp->h, w->x, w->aux, lanes, w->stride);
         if (m->refusal_row >= 0)
             lost += mark_refused(w, w->aux + (size_t)m->refusal_row * s, lanes);
-        observe_state(m, &sys, w, (double)(step + 1) * pp->h, lanes);
-        track(w, &plan->layout, lanes, step + 1, (double)(step + 1) * pp->dt_job);
-        if ((step + 1) % pp->output_every == 0) {
+        const int output_step = (step + 1) % pp->output_every == 0;
+        if (!fused_reduce || output_step || step + 1 == pp->n_steps)
+            observe_state(m, &sys, w, (double)(step + 1) * pp->h, lanes);
+        if (!fused_reduce)
+            track(w, &plan->layout, lanes, step + 1, (double)(step + 1) * pp->dt_job);
+        if (output_step) {
             int i = (int)((step + 1) / pp->output_every);
             lost += record(w, out, i, lanes, job->divergence_bound);
         }
@@ -227,6 +244,12 @@ int pg_block_run(const pg_plan *plan, int p, int b, pg_block_work *w, pg_block_s
 
     memset(w->exclude, 0, (size_t)w->stride);
     int lost = integrate(plan, p, b, w, out);
+    if (lost == NO_FUSED_STEPPER) {
+        pg_block_stats_free(out);
+        return PG_FAIL(err, PG_ERUNTIME, "PAGODA_STEPPER=fused: point %d (model %s, excitation %s) has no fused "
+                       "stepper (run/fused.def)", p, plan->pt[p].model.type->schema.name,
+                       plan->pt[p].ex.type->schema.name);
+    }
     if (lost > 0) {
         /* A lane diverged after it had entered the sums: integrate the block again with
          * it excluded from the start. The streams are counter-based, so the second pass
