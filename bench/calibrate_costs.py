@@ -50,15 +50,16 @@ def check(job, sets=()):
     out = subprocess.run(cmd, cwd=ROOT, env=ENV, capture_output=True, text=True)
     if out.returncode != 0:
         return None
-    m = re.search(r"cost key (\S+); state dimension (\d+), (\d+) steps per job.dt at point 0; ISA path (\S+)",
-                  out.stdout)
+    m = re.search(r"cost key (\S+); state dimension (\d+), (\d+) steps per job.dt at point 0; (\d+) observables "
+                  r"at (\d+) output times; ISA path (\S+)", out.stdout)
     r = re.search(r"realizations per point: (\d+), in (\d+) blocks of up to (\d+)", out.stdout)
     p = re.search(r"design points: (\d+)", out.stdout)
     s = re.search(r"steps: (\d+) of ([0-9.e+-]+) (s|tau)", out.stdout)
     rng = re.search(r"state dimension over the points: (\d+) \(point (\d+)\) to (\d+) \(point (\d+)\)", out.stdout)
     if not (m and r and s and rng):
         return None
-    return dict(key=m.group(1), n_state=int(m.group(2)), substeps=int(m.group(3)), isa=m.group(4),
+    return dict(key=m.group(1), n_state=int(m.group(2)), substeps=int(m.group(3)), n_obs=int(m.group(4)),
+                n_out=int(m.group(5)), isa=m.group(6),
                 lo_state=int(rng.group(1)), lo_point=int(rng.group(2)), hi_state=int(rng.group(3)),
                 hi_point=int(rng.group(4)),
                 realizations=int(r.group(1)), n_points=int(p.group(1)),
@@ -122,16 +123,53 @@ def padded(lanes):
     return (lanes + QUANTUM - 1) // QUANTUM * QUANTUM
 
 
-def model_cost(job, info, target_seconds, repeat, startup_cpu, check_floor, hi_job=None, at=None):
+def block_step_seconds(job, sets, point, lanes, n_steps, target_seconds, repeat):
+    """CPU seconds per step of one block of `lanes` lanes at the point (sets fix the
+    duration): the difference of runs of 2m and of m such blocks (job.block = lanes,
+    job.realizations = 2m or m x lanes), divided by m blocks x n_steps model steps. Both runs
+    build the same plan, start up and write the same point, so start-up, the plan's set-up
+    and the write cancel, whatever they cost; m is chosen so that the longer run takes about
+    target_seconds, which a shared machine's noise (a few hundredths of a second per run)
+    cannot drown. Returns (seconds per block-step, m)."""
+    p = f"{point}:{point + 1}"
+
+    def blocks(m):
+        return sets + [f"job.block={lanes}", f"job.realizations={m * lanes}", "output.samples=0"]
+
+    _, _, rate = run(job, blocks(1), points=p)  # the integration's rate gives m
+    block_s = lanes * n_steps / rate
+    m = max(1, int(round(target_seconds / (2.0 * block_s))))
+    big = statistics.median(run(job, blocks(2 * m), points=p)[0] for _ in range(repeat))
+    small = statistics.median(run(job, blocks(m), points=p)[0] for _ in range(repeat))
+    return max(0.0, big - small) / (m * n_steps), m
+
+
+def output_cost(target_seconds, repeat):
+    """CPU seconds of recording one output time, per lane and observable (the "output" line):
+    bench/cost_outputs.cfg run with an output time at every step and at every 50th, the same
+    steps and blocks of 256 lanes (block_step_seconds each), the difference per output time
+    dropped, per lane and per observable."""
+    job = os.path.join("bench", "cost_outputs.cfg")
+    info = check(job)
+    lanes, steps = 256, info["n_steps"]
+    dense, _ = block_step_seconds(job, ["job.output_every=1"], 0, lanes, steps, target_seconds, repeat)
+    sparse, _ = block_step_seconds(job, ["job.output_every=50"], 0, lanes, steps, target_seconds, repeat)
+    dropped = (steps + 1) - (steps // 50 + 1)
+    return max(0.0, (dense - sparse) * steps / (dropped * lanes * info["n_obs"]))
+
+
+def model_cost(job, info, target_seconds, repeat, check_floor, record, hi_job=None, at=None):
     """The pair's costs on the job, as a dict: cost (seconds per lane-step per state
     dimension at the point of the smallest state dimension), per_step (seconds per
     block-step besides), n_ref and marginal (when another point has a larger state
     dimension: the cost per lane-step per state dimension beyond n_ref, measured there),
     setup_step (the plan's set-up per step of each point), point (a point's setup when the
     job integrates next to nothing), and what was measured (lanes, steps).
+    record: the "output" cost (seconds per output time per lane per observable), taken out
+    of every block-step measured here, since the estimate adds it per output time.
     hi_job: (job, info) of the pair's point of the largest state dimension over the shipped
     jobs (default this job's). at: (point, lanes): only the CPU seconds per step of a block
-    of that many lanes at that point, less the set-up's share."""
+    of that many lanes at that point, its output times' share taken out."""
     lanes = min(info["realizations"], info["block"])
     if at:
         lanes = at[1]
@@ -143,29 +181,29 @@ def model_cost(job, info, target_seconds, repeat, startup_cpu, check_floor, hi_j
     n, lo, k = info["lo_state"], (at[0] if at else info["lo_point"]), info["substeps"]
     P = info["n_points"]
     pts = f"{lo}:{lo + 1}"
+    out_every = info["n_steps"] // (info["n_out"] - 1) if info["n_out"] > 1 else info["n_steps"] + 1
     # steps here are the job's (job.duration / job.dt); the point steps substeps times as
     # often (job.steps_per_period), which the rate and the costs count.
-    # A first short run gives the rate; then runs of about target_seconds
+    # A first short run gives the rate; then one block is made at most half of
+    # target_seconds by a shorter duration, and block_step_seconds repeats blocks up to it
     probe_steps = min(info["n_steps"], max(20, int(2e5 / (lanes * k))))
     shrunk = [f"job.duration={probe_steps * info['dt']!r}"] if probe_steps < info["n_steps"] else []
     # output.samples = 0: a job's sample histories need as many realizations
-    sets = [f"job.realizations={lanes}", "output.samples=0"]
+    sets = [f"job.realizations={lanes}", f"job.block={lanes}", "output.samples=0"]
     try:
         _, _, rate = run(job, sets + shrunk, points=pts)
     except RuntimeError:
         shrunk, probe_steps = [], info["n_steps"]
         _, _, rate = run(job, sets, points=pts)
-    steps = min(info["n_steps"], max(probe_steps, int(target_seconds * rate / (lanes * k))))
+    steps = min(info["n_steps"], max(probe_steps, int(0.5 * target_seconds * rate / (lanes * k))))
     if info["records"]:
         # an excitation that keeps each realization's records (buffeting: 8 n M bytes per
         # lane, M following the duration): reading them costs more per step the longer they
-        # are (289 MB per block of 64 at 300 s), so it is measured at the job's own duration,
-        # from whole runs (a run of half the duration would read shorter records)
+        # are (289 MB per block of 64 at 300 s), so it is measured at the job's own duration
         steps = info["n_steps"]
     shrunk = [f"job.duration={steps * info['dt']!r}"]
-    half = [f"job.duration={(steps // 2) * info['dt']!r}"]
     out = dict(lanes=lanes, steps=steps * k, n_state=n, point_index=lo, cost=0.0, per_step=0.0, setup_step=0.0,
-               n_ref=None, marginal=None, point=None, hi=None)
+               n_ref=None, marginal=None, point=None, hi=None, blocks=None)
 
     # the plan's set-up: every run builds every point's plan, whichever points it
     # integrates; `pagoda check` does just that. Below check_floor (noise) it is nothing.
@@ -181,23 +219,16 @@ def model_cost(job, info, target_seconds, repeat, startup_cpu, check_floor, hi_j
         m = min(2000, info["n_points"] - 1)  # all of them: a few ms each, lost in the noise over 40
         one = statistics.median(run(job, sets)[0] for _ in range(repeat))
         more = statistics.median(run(job, sets, points=f"0:{m + 1}")[0] for _ in range(repeat)) if m > 0 else one
-        out["point"] = max(0.0, (more - one) / m if m > 0 else one - startup_cpu)
+        out["point"] = max(0.0, (more - one) / m if m > 0 else 0.0)
         return out
 
     def seconds_per_step(r, point):
-        """CPU seconds per step of a block of r lanes at the point: the difference of runs
-        of `steps` and of steps // 2 steps, so that start-up and the write cancel, less the
-        plan set-up's share of that difference (it follows the duration)."""
-        base = [f"job.realizations={r}", "output.samples=0"]
-        p = f"{point}:{point + 1}"
-        full = statistics.median(run(job, base + shrunk, points=p)[0] for _ in range(repeat))
-        direct = max(0.0, full - startup_cpu - out["setup_step"] * P * steps * k) / (steps * k)
-        if steps < 20 or info["records"]:  # too short to difference, or records that follow the duration
-            return direct
-        part = statistics.median(run(job, base + half, points=p)[0] for _ in range(repeat))
-        slope = (full - part) / ((steps - steps // 2) * k) - out["setup_step"] * P
-        # a difference lost in the noise (runs of a fraction of a second): the direct figure
-        return slope if slope > 0.2 * direct else direct
+        """CPU seconds per step of a block of r lanes at the point, less its output times'
+        record pass (added by the estimate per output time)."""
+        t, m = block_step_seconds(job, shrunk, point, r, steps * k, target_seconds, repeat)
+        n_out = steps // out_every + 1
+        out["blocks"] = out["blocks"] or m
+        return max(0.0, t - record * info["n_obs"] * r * n_out / (steps * k))
 
     t_big = seconds_per_step(lanes, lo)
     if at:
@@ -216,7 +247,7 @@ def model_cost(job, info, target_seconds, repeat, startup_cpu, check_floor, hi_j
         # the point of the largest state dimension, at the same lanes (its own job's steps):
         # its cost per lane-step
         hi = info_h["hi_point"]
-        t_hi = model_cost(job_h, info_h, target_seconds, repeat, startup_cpu, check_floor, at=(hi, lanes))
+        t_hi = model_cost(job_h, info_h, target_seconds, repeat, check_floor, record, at=(hi, lanes))
         lane_hi = (t_hi - out["per_step"]) / padded(lanes)
         out["n_ref"] = n
         out["marginal"] = max(0.0, (lane_hi - out["cost"] * n) / (info_h["hi_state"] - n))
@@ -252,8 +283,11 @@ def main():
     # what `pagoda check` costs with next to no plan to build: subtracted from the set-up
     check_floor = statistics.median(check_cpu(points_job, []) for _ in range(args.repeat))
     per_point = max(0.0, (statistics.median(many) - statistics.median(one)) / 399.0)
-    print(f"start-up {startup:.3g} s, under mpirun -n 2 {startup_mpi:.3g} s, per point {per_point:.3g} s",
-          file=sys.stderr)
+    # the record pass of an output time, which every pair's block-steps below are measured
+    # without (a pair's calibration point may record every step or every 306th)
+    record = output_cost(args.target_seconds, args.repeat)
+    print(f"start-up {startup:.3g} s, under mpirun -n 2 {startup_mpi:.3g} s, per point {per_point:.3g} s, "
+          f"per output time, lane and observable {record:.3g} s", file=sys.stderr)
     lines = []
     seen = set()
     # the sweeps first, then the optimize jobs for pairs no sweep has (sdof/kanai_tajimi)
@@ -275,13 +309,14 @@ def main():
         job, info_j = narrowest[infos[first]["key"]]
         seen.add(info_j["key"])
         try:
-            c = model_cost(job, info_j, args.target_seconds, args.repeat, statistics.median(one), check_floor,
+            c = model_cost(job, info_j, args.target_seconds, args.repeat, check_floor, record,
                            hi_job=widest[info_j["key"]])
         except RuntimeError as e:
             print(f"calibrate_costs: {job}: {e}", file=sys.stderr)
             continue
         key = info_j["key"]
-        where = f"{job}, point {c['point_index']}, {c['lanes']} x {c['steps']}, {c['n_state']} states"
+        where = (f"{job}, point {c['point_index']}, {c['lanes']} x {c['steps']}, {c['n_state']} states"
+                 + (f", {2 * c['blocks']} - {c['blocks']} blocks" if c["blocks"] else ""))
         print(f"{key}: {c}", file=sys.stderr)
         lines.append(f"{isa} {key} {c['cost']:.4g}   # {where}")
         lines.append(f"{isa} {key}/step {c['per_step']:.4g}")
@@ -294,7 +329,8 @@ def main():
             lines.append(f"{isa} {key}/point {c['point']:.4g}   # the point's setup: CPU s, (1 + m points - 1 point) / m")
     lines[:0] = [f"{isa} startup {startup:.4g}   # wall s of a 1-point, 20-realization-step run, 1 rank (least of runs)",
                  f"{isa} startup_mpirun {startup_mpi:.4g}   # the same under mpirun -n 2",
-                 f"{isa} point {per_point:.4g}   # CPU s per design point: setup, merge, write (bench/cost_points.cfg)"]
+                 f"{isa} point {per_point:.4g}   # CPU s per design point: setup, merge, write (bench/cost_points.cfg)",
+                 f"{isa} output {record:.4g}   # CPU s per output time, lane and observable (bench/cost_outputs.cfg)"]
     kept = []
     if os.path.exists(args.output):
         # other ISA paths' lines, and, when only some jobs were measured, this path's lines
@@ -311,7 +347,8 @@ def main():
         f.write("# pagoda's measured costs, per ISA path: ISA_PATH KEY SECONDS (KEY: startup, startup_mpirun,\n"
                 "# point, model/excitation in seconds per lane-step per state dimension, model/excitation/step\n"
                 "# in seconds per block-step, /n_ref and /marginal: the cost per lane-step per state dimension\n"
-                "# beyond n_ref states, /setup_step: the plan's set-up per step of each point; src/run/estimate.h).\n"
+                "# beyond n_ref states, /setup_step: the plan's set-up per step of each point, output: the record\n"
+                "# pass per output time, lane and observable; src/run/estimate.h).\n"
                 f"# Written by bench/calibrate_costs.py on {time.strftime('%Y-%m-%d', time.gmtime())}, "
                 f"{cpu_name()}; regenerate with scripts/calibrate-costs.\n")
         for ln in kept + lines:

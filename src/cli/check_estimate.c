@@ -43,9 +43,10 @@ int pg_cli_estimate_text(const pg_cli *c, const pg_plan *plan, char *text, size_
                "set-up %.2g s, writes %.2g s), expected within [%.3g, %.3g] s\n", ranks, ranks == 1 ? "" : "s",
                threads, threads == 1 ? "" : "s", e.seconds, e.integration, e.startup, e.setup, e.writes,
                e.seconds / e.factor, e.seconds * e.factor);
-        APPEND("    cost key %s/%s; state dimension %d, %d steps per job.dt at point 0; ISA path %s\n",
-               plan->job->model, plan->job->excitation_type->schema.name,
-               plan->pt[0].model.n_state + plan->pt[0].ex.n_state, plan->pt[0].substeps, t.isa);
+        APPEND("    cost key %s/%s; state dimension %d, %d steps per job.dt at point 0; %d observables at %d "
+               "output times; ISA path %s\n", plan->job->model, plan->job->excitation_type->schema.name,
+               plan->pt[0].model.n_state + plan->pt[0].ex.n_state, plan->pt[0].substeps, plan->n_obs,
+               plan->job->n_out, t.isa);
         /* the points' extreme state dimensions: where scripts/calibrate-costs measures a
          * pair's cost per lane-step as a function of the state dimension */
         int lo = 0, hi = 0;

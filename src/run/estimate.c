@@ -94,7 +94,7 @@ int pg_cost_table_load(pg_cost_table *t, pg_error *err)
         const double v = n == 3 ? strtod(value, &end) : NAN;
         if (n != 3 || errno || end == value || *end || !isfinite(v) || v < 0.0 || strlen(key) >= sizeof t->entry[0].key)
             rc = PG_FAIL(err, PG_EINPUT, "%s:%d: expected 'ISA_PATH KEY SECONDS' (KEY: startup, startup_mpirun, "
-                         "point, or model/excitation), a number >= 0", path, line_no);
+                         "point, output, or model/excitation), a number >= 0", path, line_no);
         else if (strcmp(isa, t->isa) == 0)
             rc = add_entry(t, key, v, &cap, err);
     }
@@ -218,6 +218,14 @@ int pg_estimate_wall(const pg_plan *plan, const pg_cost_table *t, int ranks, int
         snprintf(key_setup, sizeof key_setup, "%s/setup_step", any);
         lookup(t, key_setup, &setup_step);
     }
+    /* the record pass at each output time (core/stats: every lane's observables checked for
+     * divergence and added to the ensemble sums), distinct from the per-step drift: seconds
+     * per output time per lane per observable, the same for every pair (a loop over lanes and
+     * observables whatever the model). A point stepping 306 times per output pays it once
+     * where the calibration point of 6 steps per output paid it every 6 steps. */
+    double output_cost = 0.0;
+    lookup(t, "output", &output_cost);
+    const double record_lane = output_cost * (double)plan->n_obs * (double)job->n_out;
     const long workers_l = (long)ranks * (long)threads;
     const int workers = workers_l > plan->n_items ? (int)(plan->n_items > 0 ? plan->n_items : 1)
                         : (int)workers_l; /* idle workers change nothing */
@@ -233,7 +241,8 @@ int pg_estimate_wall(const pg_plan *plan, const pg_cost_table *t, int ranks, int
         for (int b = 0; b < plan->n_blocks; ++b) {
             const long lanes = pg_plan_block_lanes(plan, b);
             const long padded = (lanes + PG_RNG_LANE_QUANTUM - 1) / PG_RNG_LANE_QUANTUM * PG_RNG_LANE_QUANTUM;
-            const double c = (double)pp->n_steps * (per_step + lane_step * (double)padded);
+            const double c = (double)pp->n_steps * (per_step + lane_step * (double)padded) +
+                             record_lane * (double)lanes;
             e->cpu_seconds += c;
             finish[0] += c;
             sift_down(finish, workers, 0);

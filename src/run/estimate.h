@@ -1,7 +1,8 @@
 /* The wall time a job will take on N ranks x T threads, estimated before running (`pagoda
  * check`): the plan's work items (point, block) each cost steps x (the measured cost per
- * block-step + lanes x the cost per lane-step at the point's state dimension, pg_lane_cost),
- * and are handed to the N x T workers in the scheduler's order (each to the worker free
+ * block-step + lanes x the cost per lane-step at the point's state dimension, pg_lane_cost)
+ * plus output times x lanes x observables x the cost of recording one ("output": the
+ * divergence check and the ensemble sums, which run at output times only), and are handed to the N x T workers in the scheduler's order (each to the worker free
  * first, as the shared work counter does); the process start-up, the plan's set-up of every
  * point (which every rank repeats) and the per-point write are added.
  *
@@ -34,7 +35,8 @@ typedef struct pg_cost_entry {
      * paid on every rank: the buffeting records' cross-spectra), "model/any"
      * and "model/any/step" for any excitation, "model/excitation/point" (seconds per design
      * point, for models whose setup outweighs a short integration), or "startup",
-     * "startup_mpirun", "point" */
+     * "startup_mpirun", "point", "output" (seconds per output time per lane per observable,
+     * any pair) */
     char key[128];
     double value;    /* seconds */
 } pg_cost_entry;
