@@ -2,20 +2,29 @@
 them to the cost file (default bench/costs.txt, which `cmake --install` installs as
 <prefix>/share/pagoda/costs.txt; PAGODA_COST_FILE chooses another at run time).
 
+First the record pass of an output time (the divergence check and ensemble sums, which run at
+output times only): bench/cost_outputs.cfg with an output time at every step and at every
+50th, the "output" line, in seconds per output time per lane per observable; every block-step
+measured after it has its output times' share of that taken out, since the estimate adds it
+per output time (a mode sweep's points step 6 to 306 times per output).
 Per (model, excitation) of the shipped jobs, on the job whose points reach the pair's
-smallest state dimension (the first such), in CPU seconds of the process tree: (1) the plan's set-up, as the CPU time of `pagoda check` (which
-builds every point's plan, as every rank of a run does, and integrates nothing) less that of
-a trivial job, per step of every point (the buffeting records' cross-spectra are factored at
-a number of frequencies that follows the duration); (2) at the point of the smallest state
-dimension, seconds per lane-step per state dimension (lanes padded to the noise quantum, as
-the lane loops run them) and seconds per block-step besides, from a block of
-min(realizations, block) lanes and one of 16 lanes, each as the difference of a run of about
---target-seconds and of one half as long (start-up and the write cancel; the set-up's share
-of the difference is taken out), on that point alone (--points); (3) when another point of the
-pair's shipped jobs has a larger state dimension (the pendulum's or the pagoda's branches,
-the coupled MR form), the same block at the point of the largest:
-the cost per lane-step of each state dimension beyond the first point's (/n_ref, /marginal).
-Then the process start-up (a 1-point
+smallest state dimension (the first such), in CPU seconds of the process tree: (1) the plan's
+set-up, as the CPU time of `pagoda check` (which builds every point's plan, as every rank of
+a run does, and integrates nothing) less that of a trivial job, per step of every point (the
+buffeting records' cross-spectra are factored at a number of frequencies that follows the
+duration); (2) at the point of the smallest state dimension, seconds per lane-step per state
+dimension (lanes padded to the noise quantum, as the lane loops run them) and seconds per
+block-step besides, from blocks of min(realizations, block) lanes and of 16 lanes, each as
+the difference of a run of 2m such blocks and one of m (job.block = lanes, job.realizations =
+2m or m x lanes) on that point alone (--points), m chosen so that the longer run takes about
+--target-seconds: start-up, the plan's set-up and the write are the same in both runs and
+cancel (a difference of durations, as before 2026-12-20 session 4, was capped at the job's
+duration: runs of 0.1-0.2 s whose difference the load and the set-up drowned); a duration
+shorter than the job's only when one block would take more than half of --target-seconds;
+(3) when another point of the pair's shipped jobs has a larger state dimension (the
+pendulum's or the pagoda's branches, the coupled MR form), the same block at the point of the
+largest: the cost per lane-step of each state dimension beyond the first point's (/n_ref,
+/marginal). Then the process start-up (a 1-point
 run of bench/cost_points.cfg, alone and under `mpirun -n 2`: wall seconds, the least of
 5 runs, since it is mostly waiting) and the fixed cost per design point (400 tiny points
 of the same job). The other figures are medians of --repeat runs, on 1 rank x 1 thread,

@@ -199,3 +199,37 @@ def test_cost_follows_the_state_dimension_and_the_setup_the_steps(tmp_path):
     # the 2-branch point alone would cost, with the proportional model, COST x 11 per
     # lane-step: the marginal cost must make a difference the test can see
     assert COST * N_REF + MARGINAL * 4 > 1.5 * COST * 11
+
+
+# The record pass at output times (src/run/estimate.h "output"): seconds per output time per
+# lane (the block's realizations, not padded: the record loop runs over them) per observable.
+# The sdof's observables are x, v and a_abs (docs/models.md 4), 3 of them; output times are
+# steps / output_every + 1 (t = 0 included).
+OUTPUT, SDOF_OBS = 1.0e-5, 3
+LANES = [16, 16, 8]
+
+
+@pytest.mark.quick
+@pytest.mark.parametrize("output_every", [10, 5, 1])
+def test_output_times_cost_per_lane_and_observable(tmp_path, output_every):
+    """The estimate with an "output" line is the reference's items plus OUTPUT x observables x
+    output times x lanes each; halving output_every doubles that part and nothing else, so a
+    model without the term (or with it per padded lane, or per point) fails."""
+    text = JOB_TEXT.replace("output_every = 10", f"output_every = {output_every}")
+    assert text != JOB_TEXT or output_every == 10
+    (tmp_path / JOB).write_text(text)
+    i = isa(tmp_path)
+    f = cost_file(tmp_path, i, extra=f"{i} output {OUTPUT}   # s per output time, lane, observable\n")
+    proc = estimate(tmp_path, f, "--ranks", "1", "--threads", "1")
+    assert proc.returncode == 0, proc.stderr
+    n_out = STEPS // output_every + 1
+    assert f"{SDOF_OBS} observables at {n_out} output times" in proc.stdout
+    items = [STEPS * (PER_STEP + COST * STATES * padded) + OUTPUT * SDOF_OBS * n_out * lanes
+             for _ in range(POINTS) for padded, lanes in zip(LANES_PADDED, LANES)]
+    integration = sum(items)
+    got = re.search(r"about ([0-9.e+-]+) s \(integration ([0-9.e+-]+) s", proc.stdout)
+    assert float(got.group(2)) == pytest.approx(integration, rel=5e-3)
+    assert float(got.group(1)) == pytest.approx(STARTUP + integration + POINT * POINTS, rel=5e-3)
+    # the term is a visible share of the estimate at every output_every tried (10: 19 %)
+    recording = OUTPUT * SDOF_OBS * n_out * sum(LANES) * POINTS
+    assert recording > 0.15 * integration
