@@ -4,7 +4,7 @@ them to the cost file (default bench/costs.txt, which `cmake --install` installs
 
 First the record pass of an output time (the divergence check and ensemble sums, which run at
 output times only): bench/cost_outputs.cfg with an output time at every step and at every
-50th, the "output" line, in seconds per output time per lane per observable; every block-step
+50th (alternating runs, the median of the paired differences), the "output" line, in seconds per output time per lane per observable; every block-step
 measured after it has its output times' share of that taken out, since the estimate adds it
 per output time (a mode sweep's points step 6 to 306 times per output).
 Per (model, excitation) of the shipped jobs, on the job whose points reach the pair's
@@ -15,7 +15,8 @@ buffeting records' cross-spectra are factored at a number of frequencies that fo
 duration); (2) at the point of the smallest state dimension, seconds per lane-step per state
 dimension (lanes padded to the noise quantum, as the lane loops run them) and seconds per
 block-step besides, from blocks of min(realizations, block) lanes and of 16 lanes, each as
-the difference of a run of 2m such blocks and one of m (job.block = lanes, job.realizations =
+the difference of a run of 2m such blocks and one of m (alternating: the median of the
+paired differences) (job.block = lanes, job.realizations =
 2m or m x lanes) on that point alone (--points), m chosen so that the longer run takes about
 --target-seconds: start-up, the plan's set-up and the write are the same in both runs and
 cancel (a difference of durations, as before 2026-12-20 session 4, was capped at the job's
@@ -148,23 +149,29 @@ def block_step_seconds(job, sets, point, lanes, n_steps, target_seconds, repeat)
     _, _, rate = run(job, blocks(1), points=p)  # the integration's rate gives m
     block_s = lanes * n_steps / rate
     m = max(1, int(round(target_seconds / (2.0 * block_s))))
-    big = statistics.median(run(job, blocks(2 * m), points=p)[0] for _ in range(repeat))
-    small = statistics.median(run(job, blocks(m), points=p)[0] for _ in range(repeat))
-    return max(0.0, big - small) / (m * n_steps), m
+    # the two runs alternate and the median of the paired differences is kept: a machine
+    # whose speed drifts between rounds shifts both runs of a pair alike
+    diffs = [run(job, blocks(2 * m), points=p)[0] - run(job, blocks(m), points=p)[0] for _ in range(repeat)]
+    return max(0.0, statistics.median(diffs)) / (m * n_steps), m
 
 
 def output_cost(target_seconds, repeat):
     """CPU seconds of recording one output time, per lane and observable (the "output" line):
-    bench/cost_outputs.cfg run with an output time at every step and at every 50th, the same
-    steps and blocks of 256 lanes (block_step_seconds each), the difference per output time
-    dropped, per lane and per observable."""
+    bench/cost_outputs.cfg, m blocks of 256 lanes, run with an output time at every step and
+    at every 50th (the same steps, plan and write), alternating; the median of the paired
+    differences per output time dropped, per lane and per observable."""
     job = os.path.join("bench", "cost_outputs.cfg")
     info = check(job)
-    lanes, steps = 256, info["n_steps"]
-    dense, _ = block_step_seconds(job, ["job.output_every=1"], 0, lanes, steps, target_seconds, repeat)
-    sparse, _ = block_step_seconds(job, ["job.output_every=50"], 0, lanes, steps, target_seconds, repeat)
-    dropped = (steps + 1) - (steps // 50 + 1)
-    return max(0.0, (dense - sparse) * steps / (dropped * lanes * info["n_obs"]))
+    lanes, steps, sparse_every = 256, info["n_steps"], 50
+
+    def sets(every, m):
+        return [f"job.output_every={every}", f"job.block={lanes}", f"job.realizations={m * lanes}"]
+
+    _, _, rate = run(job, sets(1, 1))
+    m = max(1, int(round(target_seconds / (lanes * steps / rate))))
+    diffs = [run(job, sets(1, m))[0] - run(job, sets(sparse_every, m))[0] for _ in range(repeat)]
+    dropped = (steps + 1) - (steps // sparse_every + 1)
+    return max(0.0, statistics.median(diffs) / (m * lanes * dropped * info["n_obs"]))
 
 
 def model_cost(job, info, target_seconds, repeat, check_floor, record, hi_job=None, at=None):
