@@ -146,13 +146,20 @@ def block_step_seconds(job, sets, point, lanes, n_steps, target_seconds, repeat)
     def blocks(m):
         return sets + [f"job.block={lanes}", f"job.realizations={m * lanes}", "output.samples=0"]
 
-    _, _, rate = run(job, blocks(1), points=p)  # the integration's rate gives m
+    _, _, rate = run(job, blocks(1), points=p)  # the integration's rate gives a first m
     block_s = lanes * n_steps / rate
     m = max(1, int(round(target_seconds / (2.0 * block_s))))
-    # the two runs alternate and the median of the paired differences is kept: a machine
-    # whose speed drifts between rounds shifts both runs of a pair alike
-    diffs = [run(job, blocks(2 * m), points=p)[0] - run(job, blocks(m), points=p)[0] for _ in range(repeat)]
-    return max(0.0, statistics.median(diffs)) / (m * n_steps), m
+    for _ in range(4):
+        # the two runs alternate and the median of the paired differences is kept: a machine
+        # whose speed drifts between rounds shifts both runs of a pair alike
+        diffs = [run(job, blocks(2 * m), points=p)[0] - run(job, blocks(m), points=p)[0] for _ in range(repeat)]
+        d = statistics.median(diffs)
+        # the rate is of wall time, which a loaded machine stretches: when the difference
+        # (the CPU seconds of m blocks) came out under half of what was aimed at, m grows to it
+        if d >= 0.25 * target_seconds or m >= 4096:
+            break
+        m = min(4096, m * 16, max(2 * m, int(m * 0.5 * target_seconds / max(d, 1e-3))))
+    return max(0.0, d) / (m * n_steps), m
 
 
 def output_cost(target_seconds, repeat):
@@ -167,8 +174,10 @@ def output_cost(target_seconds, repeat):
     def sets(every, m):
         return [f"job.output_every={every}", f"job.block={lanes}", f"job.realizations={m * lanes}"]
 
-    _, _, rate = run(job, sets(1, 1))
-    m = max(1, int(round(target_seconds / (lanes * steps / rate))))
+    # m blocks of about target_seconds of CPU time (the 2 x m - m difference of
+    # block_step_seconds, doubled)
+    _, m = block_step_seconds(job, ["job.output_every=1"], 0, lanes, steps, target_seconds, 1)
+    m *= 2
     diffs = [run(job, sets(1, m))[0] - run(job, sets(sparse_every, m))[0] for _ in range(repeat)]
     dropped = (steps + 1) - (steps // sparse_every + 1)
     return max(0.0, statistics.median(diffs) / (m * lanes * dropped * info["n_obs"]))
