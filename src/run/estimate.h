@@ -2,7 +2,8 @@
  * check`): the plan's work items (point, block) each cost steps x (the measured cost per
  * block-step + lanes x the cost per lane-step at the point's state dimension, pg_lane_cost)
  * plus output times x lanes x observables x the cost of recording one ("output": the
- * divergence check and the ensemble sums, which run at output times only), and are handed to the N x T workers in the scheduler's order (each to the worker free
+ * divergence check and the ensemble sums, which run at output times only), and are handed
+ * to the N x T workers in the scheduler's order (each to the worker free
  * first, as the shared work counter does); the process start-up, the plan's set-up of every
  * point (which every rank repeats) and the per-point write are added.
  *
