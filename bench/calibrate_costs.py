@@ -18,8 +18,8 @@ block-step besides, from blocks of min(realizations, block) lanes and of 16 lane
 the difference of a run of 2m such blocks and one of m (alternating: the median of the
 paired differences) (job.block = lanes, job.realizations =
 2m or m x lanes) on that point alone (--points), m chosen so that the longer run takes about
---target-seconds: start-up, the plan's set-up and the write are the same in both runs and
-cancel (a difference of durations, as before 2026-12-20 session 4, was capped at the job's
+--target-seconds and at least the runs' fixed part (grown when it came out smaller): start-up,
+the plan's set-up and the write are the same in both runs and cancel (a difference of durations, as before 2026-12-20 session 4, was capped at the job's
 duration: runs of 0.1-0.2 s whose difference the load and the set-up drowned); a duration
 shorter than the job's only when one block would take more than half of --target-seconds;
 (3) when another point of the pair's shipped jobs has a larger state dimension (the
@@ -152,13 +152,18 @@ def block_step_seconds(job, sets, point, lanes, n_steps, target_seconds, repeat)
     for _ in range(4):
         # the two runs alternate and the median of the paired differences is kept: a machine
         # whose speed drifts between rounds shifts both runs of a pair alike
-        diffs = [run(job, blocks(2 * m), points=p)[0] - run(job, blocks(m), points=p)[0] for _ in range(repeat)]
-        d = statistics.median(diffs)
+        pairs = [(run(job, blocks(2 * m), points=p)[0], run(job, blocks(m), points=p)[0]) for _ in range(repeat)]
+        d = statistics.median(big - small for big, small in pairs)
+        # what both runs pay besides the blocks: start-up, and the plan's set-up of every
+        # point of the job (the buffeting sweeps' cross-spectra: seconds), whose noise does
+        # not cancel, so the difference is made at least as large as it
+        fixed = max(0.0, statistics.median(small for _, small in pairs) - d)
         # the rate is of wall time, which a loaded machine stretches: when the difference
         # (the CPU seconds of m blocks) came out under half of what was aimed at, m grows to it
-        if d >= 0.25 * target_seconds or m >= 4096:
+        goal = max(0.5 * target_seconds, fixed)
+        if d >= 0.5 * goal or m >= 4096:
             break
-        m = min(4096, m * 16, max(2 * m, int(m * 0.5 * target_seconds / max(d, 1e-3))))
+        m = min(4096, m * 16, max(2 * m, int(m * goal / max(d, 1e-3))))
     return max(0.0, d) / (m * n_steps), m
 
 
