@@ -47,6 +47,30 @@ static inline double pg_mr_force(const pg_mr_params *p, double x, double xd, dou
     return c1 * yd + p->k1 * (x - p->x0);
 }
 
+/* The damper's power split into a stored part and a loss (docs/models.md 10, "The
+ * dissipated energy"): with r = x - y1 and U(z) = z^2/(2A) the Bouc-Wen z's elastic energy
+ * along an unloading branch,
+ *     f x' = d/dt [ k0 r^2/2 + k1 (x - x0)^2/2 + alpha U(z) ] + loss,
+ *     loss = c0 r'^2 + c1 y1'^2 + alpha (beta + gamma sgn(r' z)) z^3 r'/A - alpha' U(z),
+ * an identity of the model's equations (c1 y1' = alpha z + c0 r' + k0 r, and
+ * r' - z'/A = (beta + gamma sgn(r' z)) z^2 r'/A). pg_mr_stored is the bracket, pg_mr_loss the
+ * rate loss (W), given the filter's rate u' (V/s) for alpha' = alpha_b u'. */
+static inline double pg_mr_stored(const pg_mr_params *p, double x, double y1, double z, double u)
+{
+    const double alpha = p->alpha_a + p->alpha_b * u, r = x - y1, e = x - p->x0;
+    return 0.5 * (p->k0 * r * r + p->k1 * e * e + alpha * z * z / p->A);
+}
+
+static inline double pg_mr_loss(const pg_mr_params *p, double x, double xd, double y1, double z, double u,
+                                double udot)
+{
+    const double alpha = p->alpha_a + p->alpha_b * u, c0 = p->c0a + p->c0b * u, c1 = p->c1a + p->c1b * u;
+    const double yd = (alpha * z + c0 * xd + p->k0 * (x - y1)) / (c0 + c1), rd = xd - yd;
+    const double sgn = rd * z > 0.0 ? 1.0 : (rd * z < 0.0 ? -1.0 : 0.0);
+    return c0 * rd * rd + c1 * yd * yd + alpha * (p->beta + p->gamma * sgn) * z * z * z * rd / p->A -
+           p->alpha_b * udot * 0.5 * z * z / p->A;
+}
+
 /* z after the relative stroke s = x - y1 has moved by ds (exact for n = 2). */
 double pg_mr_z_advance(const pg_mr_params *p, double z, double ds);
 

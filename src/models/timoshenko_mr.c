@@ -12,8 +12,9 @@
  * single_mode keeps mode `mode`; coupled keeps modes 1..`modes`, which share F_d.
  *
  * States [chi_1..chi_M, chi_1'..chi_M', y1 (m), u (V), E_d (J)]: the damper's internal
- * displacement and filtered voltage go with the structure, E_d integrates the power 2 f x_d'
- * the pair absorbs. Aux rows [v, z, s]: the command voltage, the Bouc-Wen z (advanced
+ * displacement and filtered voltage go with the structure, E_d integrates the loss part of the
+ * power 2 f x_d' the pair absorbs (the stored part, a function of the state, is added in
+ * observe: mr_damper.h, pg_mr_stored/pg_mr_loss). Aux rows [v, z, s]: the command voltage, the Bouc-Wen z (advanced
  * exactly after every step along the relative stroke s = x_d - y1, models/mr_damper.h)
  * and s at the end of the last step. The update hook runs once per step, after it:
  * it advances z and then applies the control law, so a switching command never breaks
@@ -142,6 +143,7 @@ typedef struct tm_coefficients {
     int exponential;          /* damper.integration = exponential */
     double visc_unit;         /* d per N s/m: L w = -d(u) eta (Psi' w) on the velocity rows */
     double psi_eta;           /* sum_j Psi_j eta_j: the one nonzero eigenvalue of L is -d psi_eta */
+    double stored0;           /* the damper's stored energy at rest, k1 x0^2/2 (pg_mr_stored) */
     pg_mr_params mr;
     double p12[MMAX], p22[MMAX];  /* Lyapunov P_L per mode */
     double K[2 * MMAX];       /* LQR gain on W = [chi, chi'] */
@@ -289,6 +291,7 @@ static int tm_setup(const void *params, pg_model *m, pg_error *err)
                                .k0 = p->k0, .k1 = p->k1, .alpha_a = p->alpha_a, .alpha_b = p->alpha_b,
                                .c0a = p->c0a, .c0b = p->c0b, .c1a = p->c1a, .c1b = p->c1b};
     co->mr = pg_mr_scaled(&base, p->MF);
+    co->stored0 = pg_mr_stored(&co->mr, 0.0, 0.0, 0.0, p->control == CONTROL_PASSIVE_ON ? p->V_max : 0.0);
     const double q1 = p->n_Q_p == 2 ? p->Q_p[0] : 1.0, q2 = p->n_Q_p == 2 ? p->Q_p[1] : 1.0;
     double Pl[3 * MMAX];
     for (int i = 0; i < M; ++i) {
@@ -453,7 +456,8 @@ static void tm_drift(const pg_model *m, double t, const double *x, const double 
         }
         dy1[l] = co->T * y1dot;
         du[l] = -co->etaT * (u[l] - v[l]);
-        dE[l] = co->T * 2.0 * f * xdot;
+        /* only the loss is integrated; the stored part is a function of the state (observe) */
+        dE[l] = co->T * 2.0 * pg_mr_loss(&co->mr, xd, xdot, y1[l], zs, u[l], -co->mr.eta * (u[l] - v[l]));
     }
 }
 
@@ -607,7 +611,8 @@ static void tm_observe(const pg_model *m, const double *x, const double *aux, do
         obs[(size_t)OBS_FORCE * stride + l] = 1e-6 * f;
         obs[(size_t)OBS_VOLTAGE * stride + l] = v[l];
         obs[(size_t)OBS_ENERGY * stride + l] = 1e-6 * co->energy_unit * e;
-        obs[(size_t)OBS_DISSIPATED * stride + l] = 1e-6 * E[l];
+        obs[(size_t)OBS_DISSIPATED * stride + l] =
+            1e-6 * (E[l] + 2.0 * (pg_mr_stored(&co->mr, xd, y1[l], z[l], u[l]) - co->stored0));
         obs[(size_t)OBS_STROKE * stride + l] = xd;
     }
 }

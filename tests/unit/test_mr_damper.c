@@ -10,7 +10,9 @@
  * Checks: the closed-form z update against a fine RK4 integration of dz/ds through a sign
  * change of z and a reversal of the stroke; |z| <= z_max; MF is an exact force multiplier;
  * energy per cycle positive and growing with voltage; halving the step changes the peak
- * force by < 0.1 % and the energy per cycle by < 0.5 %. */
+ * force by < 0.1 % and the energy per cycle by < 0.5 %. The power split f x' = dS/dt + loss
+ * (pg_mr_stored, pg_mr_loss) at states on both branches of z, with the filter's rate, against
+ * dS/dt by central differences of S along the model's rates (z' from the Bouc-Wen ODE). */
 #include <stdlib.h>
 
 #include "check.h"
@@ -55,6 +57,22 @@ static loop_result run(const pg_mr_params *p, double X, double freq, double v, d
         p_prev = power;
     }
     return r;
+}
+
+/* |f x' - dS/dt - loss| relative to the largest of |f x'|, |dS/dt|, |loss|, at one state: dS/dt
+ * by central differences of pg_mr_stored along (x', y1', z', u'), z' from the Bouc-Wen ODE
+ * z' = -gamma |r'| z |z| - beta r' z^2 + A r' (mr_damper.h), written out here. */
+static double split_residual(const pg_mr_params *p, double x, double xd, double y1, double z, double u, double udot)
+{
+    double yd;
+    const double f = pg_mr_force(p, x, xd, y1, z, u, &yd), rd = xd - yd;
+    const double zd = -p->gamma * fabs(rd) * z * fabs(z) - p->beta * rd * z * z + p->A * rd;
+    const double e = 1e-6;
+    const double dS = (pg_mr_stored(p, x + e * xd, y1 + e * yd, z + e * zd, u + e * udot) -
+                       pg_mr_stored(p, x - e * xd, y1 - e * yd, z - e * zd, u - e * udot)) / (2.0 * e);
+    const double loss = pg_mr_loss(p, x, xd, y1, z, u, udot);
+    const double scale = fmax(fabs(f * xd), fmax(fabs(dS), fabs(loss)));
+    return fabs(f * xd - dS - loss) / scale;
 }
 
 /* dz/ds = A - (beta + gamma sgn(z ds)) z^2 by RK4 in s with tiny steps */
@@ -104,6 +122,26 @@ int main(int argc, char **argv)
                 CHECK(fabs(exact - fine) < 1e-9 * zq, "variant %d z0 %g ds %g: %.12g vs %.12g", variant, starts[a],
                       incs[b], exact, fine);
             }
+    }
+    {
+        /* states of a 20 mm stroke: z on and off its loading branch, both signs of r', with the
+         * filter rising and falling, on both presets and at MF = 1 and 30000 */
+        const pg_mr_params sets[] = {p, pg_mr_table_3_4, pg_mr_scaled(&p, 30000.0), {.A = 1107.2, .gamma = 300.0,
+                                     .beta = 100.0, .eta = 190.0, .x0 = 0.01, .k0 = 2.0, .k1 = 9.7, .alpha_a = 46.2e3,
+                                     .alpha_b = 41.2e3, .c0a = 11.0e4, .c0b = 114.3e3, .c1a = 8359.2e3, .c1b = 7482.9e3}};
+        double worst = 0.0;
+        for (int k = 0; k < 4; ++k) {
+            const double zm_k = pg_mr_z_max(&sets[k]);
+            for (int a = -2; a <= 2; ++a)
+                for (int b = -1; b <= 1; b += 2)
+                    for (int c = -1; c <= 1; c += 2) {
+                        const double z = 0.4 * a * zm_k, xd = 0.13 * b, x = 0.02 * c, y1 = 0.005;
+                        const double u = 3.0, udot = -190.0 * (u - (c > 0 ? 10.0 : 0.0));
+                        worst = fmax(worst, split_residual(&sets[k], x, xd, y1, z, u, udot));
+                    }
+        }
+        CHECK(worst < 1e-6, "f x' = dS/dt + loss: worst relative residual %.2e", worst);
+        printf("power split: worst relative residual %.2e\n", worst);
     }
     const double h = 1e-3;
     loop_result r0 = run(&p, 0.02, 1.0, 0.0, h, 3), r10 = run(&p, 0.02, 1.0, 10.0, h, 3);
