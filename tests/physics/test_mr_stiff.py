@@ -17,7 +17,12 @@ deterministic harmonic ground acceleration, passive-on (u = V_max throughout):
   stages see the slaved velocity g/D at the table's earlier stages, an error ~ h g'/D that
   vanishes as the coupling D grows; docs/models.md 10);
 * at MF = 1 (not stiff) the exponential and explicit schemes agree to 1e-4 relative (the
-  exponential stage reduces to the table's own stage as the stiff rate -> 0).
+  exponential stage reduces to the table's own stage as the stiff rate -> 0);
+* under the switching 1-kHz Lyapunov law (MF = 1000, 4 s, 31 switches), against a Radau
+  reference that takes its own decisions on its own state: every decision equal, and the
+  dissipated energy -- the engine's stored part plus integrated loss (mr_damper.h) against the
+  reference's plain int 2 f x_d' dt -- equal to 2e-9 of its final value at every instant
+  (bound 1e-4; with the loss' alpha' term dropped it is 4.7e-4 and the test fails).
 """
 import math
 
@@ -137,3 +142,71 @@ def test_exponential_equals_explicit_when_not_stiff(tmp_path):
         rel = a[o] / b[o] - 1.0
         print(f"MF = 1, dt = 2 ms: peak {o} exponential {a[o]:.7g}, explicit {b[o]:.7g}, rel {rel:+.2e}")
         assert abs(rel) < 1e-4
+
+
+def switching_reference(mode1, MF, duration, period=0.001):
+    """Radau (rtol 1e-10) of the single-mode equation under the Lyapunov law sampled every
+    `period` s, the command held in between (as model.control_period does): the law decides at
+    k period, k >= 1, on the reference's own state, v = 0 before the first instant. E is the
+    ODE state int 2 f x_d' dt: no split. Returns (dissipated at every instant, commands)."""
+    L, m = 210.0, 62500.0
+    T = mode1["T"]
+    p = tr.mr_params(MF, gamma_beta=164.0)
+    su, fu = 0.5 * ZETA_A * L, T * T / (m * L * L)
+    p12 = 1.0 / (2.0 * mode1["vs"])
+    p22 = (p12 + 0.5) / mode1["zeta"]
+
+    def rhs(t, y, v):
+        chi, w, y1, z, u, E = y
+        xd, xdot = su * mode1["psi"] * chi, su * mode1["psi"] * w / T
+        y1d, zd, ud, f = tr.mr_rates(p, xd, xdot, y1, z, u, v)
+        ag = T * T * ACC * math.sin(OMEGA * t) / L
+        acc = -mode1["zeta"] * w - mode1["vs"] * chi - mode1["sigma"] * ag - mode1["eta"] * ZETA_A * f * fu
+        return [w / T, acc / T, y1d, zd, ud, 2.0 * f * xdot]
+
+    y, v, E, V = [0.0] * 6, 0.0, [0.0], [0.0]
+    n = int(round(duration / period))
+    for k in range(n):
+        sol = integrate.solve_ivp(rhs, (k * period, (k + 1) * period), y, method="Radau", rtol=1e-10,
+                                  atol=[1e-16, 1e-16, 1e-16, 1e-14, 1e-12, 1e-12], args=(v,))
+        assert sol.success, sol.message
+        y = list(sol.y[:, -1])
+        chi, w, y1, z, u, _ = y
+        xd, xdot = su * mode1["psi"] * chi, su * mode1["psi"] * w / T
+        f = tr.mr_rates(p, xd, xdot, y1, z, u, v)[3]
+        v = tr.V_MAX if mode1["eta"] * (p12 * chi + p22 * w) * f > 0.0 else 0.0
+        E.append(y[5])
+        V.append(v)
+    return np.array(E), np.array(V)
+
+
+def test_dissipated_under_the_switching_law_matches_radau(tmp_path, mode1):
+    """The dissipated energy as the engine forms it (the damper's stored energy, a function of
+    the state, plus the integrated loss: mr_damper.h) against the reference's plain ODE state
+    int 2 f x_d' dt, under the 1-kHz Lyapunov law at MF = 1000 (harmonic ground motion, 4 s):
+    the command switches, so the loss' alpha' term and the stored part both act. The
+    decisions must be the reference's at every instant, and the dissipated energy agree to
+    1e-4 of its final value at every instant at dt = 0.25 ms."""
+    MF, duration, dt = 1000.0, 4.0, 0.00025
+    ref_E, ref_V = switching_reference(mode1, MF, duration)
+    job = dict(
+        job=dict(name="switching", model="timoshenko_mr", seed=1, realizations=1, dt=dt, duration=duration,
+                 output_every=4, integrator="rk4"),
+        model=dict(form="single_mode", modes=3, mode=1, position=X0, zeta_a=ZETA_A, xi=XI, control="lyapunov",
+                   control_period=0.001, damper=dict(MF=MF, V_max=tr.V_MAX)),
+        excitation=dict(type="harmonic", units="SI", amplitude=ACC, omega=OMEGA),
+        output=dict(per_realization=True, samples=1, divergence_bound=1.0e6))
+    out = pp.run_job(tmp_path, job, "switching")
+    with h5py.File(out, "r") as f:
+        E = 1e6 * f["/samples/dissipated"][0, 0, :]
+        V = f["/samples/voltage"][0, 0, :]
+    assert E.shape == ref_E.shape
+    switches = int(np.sum(np.abs(np.diff(ref_V)) > 0))
+    differ = int(np.sum(V != ref_V))
+    err = np.max(np.abs(E - ref_E)) / ref_E[-1]
+    print(f"MF = {MF:g}, 1-kHz Lyapunov law, dt = {dt}: {switches} switches in {len(ref_V) - 1} instants, "
+          f"{differ} decisions differ; dissipated {E[-1]:.6g} J (Radau {ref_E[-1]:.6g}), worst |error| "
+          f"{err:.2e} of the final value")
+    assert switches > 20
+    assert differ == 0
+    assert err < 1e-4
