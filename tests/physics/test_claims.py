@@ -270,9 +270,9 @@ def test_mf_9000_controls_displacement_not_acceleration(tmp_path):
     """Fig. 3.10 ("MF ~ 9000 controls best"), with the default Bouc-Wen preset large_scale
     (gamma = beta = 164 m^-2; Table 3.4 as printed gives the same verdict): against the
     uncontrolled structure (MF = 1e-6), MF = 9000 lowers the peak y_top (full job, 1000
-    records: -1.094 +- 0.020 m, z -107) but raises the peak a_top (+3.11 +- 0.06 m/s^2,
-    z +109). 6 records here, each |z| > 4. (MF = 1 lowers both in the full job, z -74 and
-    -51.)"""
+    records, dt = 0.25 ms: -1.085 +- 0.020 m, z -107) but raises the peak a_top (+2.97 +-
+    0.06 m/s^2, z +105). 6 records here, each |z| > 4. (MF = 1 lowers both in the full job,
+    z -73 and -50.)"""
     out = run_shipped(tmp_path, "mr_mf_sweep.cfg", "job.realizations=6")
     with h5py.File(out, "r") as f:
         MF = f["/design/model.damper.MF"][...]
