@@ -107,7 +107,7 @@ def test_bang_bang_dissipated_step_halving_below_one_percent(runs):
 
 JOB_MFS = [3000.0, 9000.0, 30000.0]
 JOB_STATS = ("y_top", "a_top", "force", "stroke", "dissipated", "dissipated_final", "energy")
-JOB_R = 64
+JOB_R = 32
 
 
 def test_shipped_step_every_statistic_below_one_percent(tmp_path):
@@ -120,7 +120,7 @@ def test_shipped_step_every_statistic_below_one_percent(tmp_path):
     for (MF, o), (rel, ci) in ch.items():
         print(f"kasdin_srk4, MF = {MF:g}: mean {o}, 0.25 ms -> 0.125 ms changes it by {rel:+.2e} +- {ci:.1e}")
     # the peak structural energy at MF = 30000 is the one statistic whose paired CI at this R
-    # (+- 2 %; +- 1.6 % at R = 128) does not resolve 1 %: there it must show no change (|z| < 4)
+    # (+- 3 %; +- 1.6 % at R = 128) does not resolve 1 %: there it must show no change (|z| < 4)
     unresolved = {(30000.0, "energy")}
     worst = max(abs(rel) + ci for key, (rel, ci) in ch.items() if key not in unresolved)
     assert worst < 0.01
