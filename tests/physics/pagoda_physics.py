@@ -18,6 +18,7 @@ import os
 import subprocess
 from pathlib import Path
 
+import h5py
 import numpy as np
 from scipy import integrate, linalg, optimize
 
@@ -148,6 +149,27 @@ def run_job(tmp_path, job, name="job", timeout=600):
 # --------------------------------------------------------------------------------------
 # clamped-free beam modes and the coefficients of Eq. 3.9 (as implemented)
 # --------------------------------------------------------------------------------------
+
+
+# The groups of a result file that must be the same bit for bit between runs that differ
+# only in how the work was done (decomposition, vector path, stepper).
+RESULT_GROUPS = ("results", "samples", "design", "coefficients", "time")
+
+
+def result_datasets(file, groups=RESULT_GROUPS):
+    """{name: array} of every dataset under the given groups of a result file."""
+    found = {}
+    with h5py.File(file, "r") as f:
+        for g in groups:
+            if g not in f:
+                continue
+            if isinstance(f[g], h5py.Dataset):
+                found[g] = np.asarray(f[g][()])
+            else:
+                f[g].visititems(lambda n, o, g=g: found.__setitem__(f"{g}/{n}", np.asarray(o[()]))
+                                if isinstance(o, h5py.Dataset) else None)
+    return found
+
 
 def beam_lambda(n):
     """n-th root of cos(l) cosh(l) = -1, via brentq on cos(l) + 1/cosh(l) (same roots)."""

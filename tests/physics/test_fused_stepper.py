@@ -19,14 +19,12 @@ there the comparison covers the step alone."""
 import os
 import subprocess
 
-import h5py
 import numpy as np
 import pytest
 
 import pagoda_physics as pp
 
 PATHS = ("baseline", "avx2", "avx512")
-COMPARED = ("results", "samples", "design", "coefficients", "time")
 
 
 def job(name, cubic="strong_form", envelope=True, energy=False):
@@ -105,20 +103,6 @@ def runnable_paths(tmp_path):
     return found
 
 
-def datasets(file):
-    found = {}
-    with h5py.File(file, "r") as f:
-        for g in COMPARED:
-            if g not in f:
-                continue
-            if isinstance(f[g], h5py.Dataset):
-                found[g] = np.asarray(f[g][()])
-            else:
-                f[g].visititems(lambda n, o, g=g: found.__setitem__(f"{g}/{n}", np.asarray(o[()]))
-                                if isinstance(o, h5py.Dataset) else None)
-    return found
-
-
 @pytest.mark.quick
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_fused_equals_generic_bit_for_bit(tmp_path, case):
@@ -130,7 +114,7 @@ def test_fused_equals_generic_bit_for_bit(tmp_path, case):
         assert fused.returncode == 0, f"{case} on {path}: no fused stepper ran:\n{fused.stderr}"
         generic, g_out = run(tmp_path, CASES[case], case, path, "generic")
         assert generic.returncode == 0, generic.stderr
-        a, b = datasets(f_out), datasets(g_out)
+        a, b = pp.result_datasets(f_out), pp.result_datasets(g_out)
         assert sorted(a) == sorted(b)
         obs = FIRST_OBS.get(case, "theta")
         assert f"results/{obs}/peak" in a and f"samples/{obs}" in a

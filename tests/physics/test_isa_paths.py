@@ -27,7 +27,6 @@ import pagoda_physics as pp
 
 PATHS = ("baseline", "avx2", "avx512")
 MPIRUN = shutil.which("mpirun") or shutil.which("mpiexec")
-COMPARED = ("results", "samples", "design", "coefficients", "time")
 LAYOUTS = (("1x1", 0, 1), ("1x2", 0, 2), ("2x1", 2, 1))
 # Rounding differences of order 1e-16 per operation, over 300 (200) steps of a stable,
 # weakly nonlinear system: measured at most 1.6e-15 of a dataset's scale (docs/validation.md),
@@ -110,28 +109,14 @@ def runs(tmp_path_factory):
     return files
 
 
-def datasets(file):
-    found = {}
-    with h5py.File(file, "r") as f:
-        for g in COMPARED:
-            if g not in f:
-                continue
-            if isinstance(f[g], h5py.Dataset):
-                found[g] = np.asarray(f[g][()])
-            else:
-                f[g].visititems(lambda n, o, g=g: found.__setitem__(f"{g}/{n}", np.asarray(o[()]))
-                                if isinstance(o, h5py.Dataset) else None)
-    return found
-
-
 def test_every_path_is_decomposition_invariant(runs):
     keys = sorted({(job, path) for job, path, _ in runs})
     for job, path in keys:
-        ref = datasets(runs[job, path, "1x1"])
+        ref = pp.result_datasets(runs[job, path, "1x1"])
         for lid, _, _ in LAYOUTS:
             if (job, path, lid) not in runs or lid == "1x1":
                 continue
-            other = datasets(runs[job, path, lid])
+            other = pp.result_datasets(runs[job, path, lid])
             assert sorted(other) == sorted(ref)
             differ = [n for n in ref if ref[n].dtype != other[n].dtype or ref[n].shape != other[n].shape
                       or ref[n].tobytes() != other[n].tobytes()]
@@ -143,9 +128,9 @@ def test_paths_agree_up_to_rounding(runs):
     if len(paths) == 1:
         pytest.skip("this CPU runs the baseline path only")
     for job in JOBS:
-        ref = datasets(runs[job, "baseline", "1x1"])
+        ref = pp.result_datasets(runs[job, "baseline", "1x1"])
         for path in paths[1:]:
-            other = datasets(runs[job, path, "1x1"])
+            other = pp.result_datasets(runs[job, path, "1x1"])
             assert sorted(other) == sorted(ref)
             worst = 0.0
             for name, a in ref.items():
