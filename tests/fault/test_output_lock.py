@@ -17,8 +17,10 @@ import pytest
 
 from fault_support import JOB_TEXT, PAGODA, assert_bitwise_equal, env, pagoda
 
-# long enough (a few seconds) for a second writer to arrive while the first runs
-LONG = ["--set", "job.realizations=10000", "--set", "job.duration=20.0", "--set", "job.block=2000"]
+# long enough (a few seconds) for a second writer to arrive while the first runs: 4e8
+# realization-steps, 3-4 s under the fused sdof stepper (at duration 20, 0.4 s, the first run
+# had finished before the 0.5 s the stop test waits)
+LONG = ["--set", "job.realizations=10000", "--set", "job.duration=200.0", "--set", "job.block=2000"]
 
 
 def start(d, args):

@@ -324,7 +324,11 @@ def submit_long(slurm, clone):
     not finished them all by then is a matter of work, not of time: the first of 8 equal
     points completes at about 1/8 of the run, and the signal follows within a poll."""
     (clone / "long.cfg").write_text(LONG)
-    jid = sbatch(slurm, ["slurm/pagoda-resumable.sbatch", "long.cfg"], clone)
+    # every complete point is flushed at once (PAGODA_FLUSH_SECONDS=0): with the default
+    # batching the first one reaches the file only after a second, when a fast path may
+    # have finished them all
+    jid = sbatch(slurm, ["slurm/pagoda-resumable.sbatch", "long.cfg"], clone,
+                 extra_env={"PAGODA_FLUSH_SECONDS": "0"})
     log = clone / f"pagoda-resumable-{jid}.log"
     partial = clone / "results" / "long.h5.partial"
     wait_for(lambda: complete_points(partial) > 0, "a complete point in long.h5.partial")
